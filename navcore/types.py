@@ -355,6 +355,8 @@ class Selection:
     raw: str = ""
     """the selector's raw answer text"""
     num_candidates: int = 0
+    fallback_reason: str = ""
+    """with source 'fallback': why the primary selector gave no answer"""
 
 
 @dataclass(frozen=True)
