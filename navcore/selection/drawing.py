@@ -1,0 +1,319 @@
+"""The visual prompt: candidate paths drawn on the robot's camera image, as in the paper.
+
+Each candidate (map frame, on the floor z = 0) is moved into the camera frame, clipped
+at the near plane (a segment that crosses it is cut there, not dropped), projected, and
+clipped to the image rectangle; what remains is a list of visible runs. Each run is drawn
+as an antialiased red curve, and the candidate's number (``index + 1``; candidates come
+left to right) sits in a white circle with a dark outline near the far end of its visible
+part. Labels never overlap: a label that would collide with one already placed, or sit on
+another candidate's curve, slides back along its own curve toward the robot.
+
+For a pinhole camera straight floor segments stay straight in the image, so clipping the
+projected segments to the image is exact; for other models (fisheye) the path is first
+densified so that the projected chords follow the curve.
+
+Images are RGB, so red is (255, 0, 0).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from navcore.geometry import resample_polyline, truncate_polyline
+from navcore.perception.camera import (
+    CameraModel,
+    PinholeCamera,
+    invert_transform,
+    transform_points,
+)
+from navcore.types import Candidate, FloatArray, UInt8Array
+
+
+@dataclass(frozen=True)
+class DrawOptions:
+    color: tuple[int, int, int] = (255, 0, 0)
+    """curve colour, RGB"""
+    thickness: int = 0
+    """curve thickness [px]; 0 scales it to the image (3 px at 480 rows)"""
+    label_radius: int = 0
+    """label circle radius [px]; 0 scales it to the image (15 px at 480 rows)"""
+    max_length: float = 0.0
+    """draw only the first metres of each path [m]; 0 draws all of it"""
+    densify: float = 0.05
+    """path spacing before projecting through a non-pinhole camera [m]"""
+
+
+@dataclass(frozen=True)
+class CandidateOverlay:
+    """Where one candidate lands in the image."""
+
+    index: int
+    runs: tuple[FloatArray, ...]
+    """visible runs, each (K, 2) float64 pixels (u right, v down), nearest first [px]"""
+    label_center: FloatArray | None
+    """(2,) centre of the number's circle [px]; None when nothing is visible"""
+
+    @property
+    def uv(self) -> FloatArray:
+        """(K, 2) all visible pixels, runs concatenated in order [px]."""
+        if not self.runs:
+            return np.zeros((0, 2))
+        return np.vstack(self.runs)
+
+
+def _scaled(value: int, height: int, width: int, divisor: float, minimum: int) -> int:
+    return value if value > 0 else max(minimum, round(min(height, width) / divisor))
+
+
+def project_path(
+    points_map: FloatArray,
+    camera: CameraModel,
+    T_map_robot: FloatArray,
+    *,
+    image_size: tuple[int, int] | None = None,
+    densify: float = 0.05,
+) -> tuple[FloatArray, ...]:
+    """Visible runs of a floor path (M, 2) map frame [m] in the image: a tuple of (K, 2)
+    pixel arrays, nearest run first. ``image_size`` is (width, height) of the image to
+    draw on; pixels are scaled from the camera's resolution to it."""
+    p = np.asarray(points_map, dtype=np.float64).reshape(-1, 2)
+    if len(p) < 2:
+        return ()
+    if not isinstance(camera, PinholeCamera) and densify > 0:
+        p = resample_polyline(p, densify)
+    width, height = image_size or (camera.width, camera.height)
+    sx, sy = width / camera.width, height / camera.height
+    T_camera_map = invert_transform(
+        np.asarray(T_map_robot, dtype=np.float64) @ camera.T_robot_camera
+    )
+    pc = transform_points(T_camera_map, np.column_stack([p, np.zeros(len(p))]))
+
+    # Near plane: cut each segment where it crosses z = near.
+    near = camera.min_depth + 1e-3
+    a, b = pc[:-1], pc[1:]
+    za, zb = a[:, 2], b[:, 2]
+    keep = (za > near) | (zb > near)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t_near = np.clip((near - za) / (zb - za), 0.0, 1.0)
+    start_cut = za <= near
+    end_cut = zb <= near
+    a2 = np.where(start_cut[:, None], a + t_near[:, None] * (b - a), a)
+    b2 = np.where(end_cut[:, None], a + t_near[:, None] * (b - a), b)
+    a2, b2 = a2[keep], b2[keep]
+    seg_id = np.flatnonzero(keep)
+    start_cut, end_cut = start_cut[keep], end_cut[keep]
+    if len(seg_id) == 0:
+        return ()
+    ua, _ = camera.project(a2)
+    ub, _ = camera.project(b2)
+    ua, ub = ua * (sx, sy), ub * (sx, sy)
+    finite = np.isfinite(ua).all(axis=1) & np.isfinite(ub).all(axis=1)
+
+    # Image rectangle: Liang-Barsky on every segment at once.
+    d = ub - ua
+    x_max, y_max = width - 1.0, height - 1.0
+    pq = [
+        (-d[:, 0], ua[:, 0]),
+        (d[:, 0], x_max - ua[:, 0]),
+        (-d[:, 1], ua[:, 1]),
+        (d[:, 1], y_max - ua[:, 1]),
+    ]
+    t0 = np.zeros(len(ua))
+    t1 = np.ones(len(ua))
+    inside = finite.copy()
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for pk, qk in pq:
+            parallel = np.abs(pk) < 1e-12
+            inside &= ~(parallel & (qk < 0))
+            r = qk / pk
+            t0 = np.where(~parallel & (pk < 0), np.maximum(t0, r), t0)
+            t1 = np.where(~parallel & (pk > 0), np.minimum(t1, r), t1)
+    inside &= t0 <= t1
+    if not inside.any():
+        return ()
+    s = ua + t0[:, None] * d
+    e = ua + t1[:, None] * d
+    start_cut = start_cut | (t0 > 1e-9)
+    end_cut = end_cut | (t1 < 1 - 1e-9)
+    idx = np.flatnonzero(inside)
+    s, e, seg_id = s[idx], e[idx], seg_id[idx]
+    start_cut, end_cut = start_cut[idx], end_cut[idx]
+    brk = np.ones(len(idx), dtype=bool)
+    brk[1:] = (seg_id[1:] != seg_id[:-1] + 1) | start_cut[1:] | end_cut[:-1]
+    starts = np.flatnonzero(brk)
+    stops = np.append(starts[1:], len(idx))
+    return tuple(
+        np.vstack([s[i0 : i0 + 1], e[i0:i1]]) for i0, i1 in zip(starts, stops, strict=True)
+    )
+
+
+def _along(runs: Sequence[FloatArray], step: float) -> FloatArray:
+    """(N, 2) points every ``step`` px along the runs, in path order."""
+    pts = [resample_polyline(r, step) if len(r) > 1 else r for r in runs]
+    return np.vstack(pts) if pts else np.zeros((0, 2))
+
+
+def _place_labels(
+    overlays: list[tuple[int, tuple[FloatArray, ...]]], radius: int, width: int, height: int
+) -> list[FloatArray | None]:
+    """Label centres, each near its run's far end, clear of earlier labels and other curves."""
+    step = max(radius / 2.0, 1.0)
+    samples = [_along(runs, step) for _, runs in overlays]
+    lo = np.array([radius + 1.0, radius + 1.0])
+    hi = np.array([width - radius - 2.0, height - radius - 2.0])
+    placed: list[FloatArray] = []
+    centres: list[FloatArray | None] = []
+    for k, pts in enumerate(samples):
+        if len(pts) == 0:
+            centres.append(None)
+            continue
+        candidates = np.clip(pts[::-1], lo, hi)  # far end first
+        others = [q for j, q in enumerate(samples) if j != k and len(q)]
+        other_pts = np.vstack(others) if others else np.zeros((0, 2))
+        best: FloatArray | None = None
+        fallback: FloatArray | None = None
+        for c0 in range(0, len(candidates), 32):
+            chunk = candidates[c0 : c0 + 32]
+            if placed:
+                dl = np.linalg.norm(chunk[:, None, :] - np.array(placed)[None], axis=-1).min(1)
+            else:
+                dl = np.full(len(chunk), np.inf)
+            free = dl >= 2 * radius + 2
+            if len(other_pts):
+                dc = np.linalg.norm(chunk[:, None, :] - other_pts[None], axis=-1).min(1)
+                clear = dc >= 2.0 * radius
+            else:
+                clear = np.ones(len(chunk), dtype=bool)
+            good = np.flatnonzero(free & clear)
+            if len(good):
+                best = chunk[good[0]]
+                break
+            if fallback is None and free.any():
+                fallback = chunk[np.flatnonzero(free)[0]]
+        if best is None:
+            best = fallback
+        if best is None:  # crowded everywhere: the spot furthest from the other labels
+            dl = np.linalg.norm(candidates[:, None, :] - np.array(placed)[None], axis=-1).min(1)
+            best = candidates[int(np.argmax(dl))]
+        placed.append(best)
+        centres.append(best)
+    return centres
+
+
+def layout_candidates(
+    candidates: Sequence[Candidate],
+    camera: CameraModel,
+    T_map_robot: FloatArray,
+    *,
+    image_size: tuple[int, int] | None = None,
+    options: DrawOptions | None = None,
+) -> tuple[CandidateOverlay, ...]:
+    """Where each candidate's curve and label go in an image of ``image_size`` (w, h)."""
+    opts = options or DrawOptions()
+    width, height = image_size or (camera.width, camera.height)
+    radius = _scaled(opts.label_radius, height, width, 32.0, 8)
+    projected = []
+    for c in candidates:
+        pts = c.points if opts.max_length <= 0 else truncate_polyline(c.points, opts.max_length)
+        runs = project_path(
+            pts, camera, T_map_robot, image_size=(width, height), densify=opts.densify
+        )
+        projected.append((c.index, runs))
+    centres = _place_labels(projected, radius, width, height)
+    return tuple(
+        CandidateOverlay(index=i, runs=runs, label_center=centre)
+        for (i, runs), centre in zip(projected, centres, strict=True)
+    )
+
+
+def _draw_label(image: UInt8Array, centre: FloatArray, text: str, radius: int) -> None:
+    font = cv2.FONT_HERSHEY_SIMPLEX
+    cx, cy = round(float(centre[0])), round(float(centre[1]))
+    outline = max(1, radius // 6)
+    cv2.circle(image, (cx, cy), radius, (255, 255, 255), -1, cv2.LINE_AA)
+    cv2.circle(image, (cx, cy), radius, (30, 30, 30), outline, cv2.LINE_AA)
+    thick = max(1, radius // 7)
+    (tw, th), _ = cv2.getTextSize(text, font, 1.0, thick)
+    scale = min(1.1 * radius / th, 1.4 * radius / tw)
+    (tw, th), _ = cv2.getTextSize(text, font, scale, thick)
+    org = (cx - tw // 2, cy + th // 2)
+    cv2.putText(image, text, org, font, scale, (20, 20, 20), thick, cv2.LINE_AA)
+
+
+def draw_candidates(
+    image: UInt8Array,
+    candidates: Sequence[Candidate],
+    camera: CameraModel,
+    T_map_robot: FloatArray,
+    *,
+    options: DrawOptions | None = None,
+) -> tuple[UInt8Array, list[FloatArray]]:
+    """Draw the numbered candidates on a copy of ``image`` (H, W, 3) uint8 RGB.
+
+    T_map_robot: (4, 4) robot pose in the map at the time the image was taken.
+    Returns the annotated image and, per candidate, (K, 2) pixels of its visible part.
+    """
+    opts = options or DrawOptions()
+    out = np.ascontiguousarray(image, dtype=np.uint8).copy()
+    height, width = out.shape[:2]
+    thickness = _scaled(opts.thickness, height, width, 160.0, 2)
+    radius = _scaled(opts.label_radius, height, width, 32.0, 8)
+    overlays = layout_candidates(
+        candidates, camera, T_map_robot, image_size=(width, height), options=opts
+    )
+    shift = 4  # sub-pixel vertices: coordinates are multiplied by 2**shift
+    curves = [
+        np.round(run * (1 << shift)).astype(np.int32).reshape(-1, 1, 2)
+        for o in overlays
+        for run in o.runs
+    ]
+    if curves:
+        cv2.polylines(out, curves, False, opts.color, thickness, cv2.LINE_AA, shift)
+    for o in overlays:
+        if o.label_center is not None:
+            _draw_label(out, o.label_center, str(o.index + 1), radius)
+    return out, [o.uv for o in overlays]
+
+
+def depth_overlay(
+    image: UInt8Array,
+    depth: FloatArray,
+    *,
+    mode: str = "side",
+    max_depth: float = 10.0,
+    alpha: float = 0.5,
+    colormap: str = "jet",
+) -> UInt8Array:
+    """The teacher prompt's depth view: depth as 0-255 where low means further.
+
+    depth: (H, W) along the optical axis [m], inf/NaN where nothing was hit (shown as 0,
+    the furthest). ``mode`` "side" puts the colour-mapped depth to the right of the image,
+    "blend" mixes it in with weight ``alpha``. Returns (H, W or 2W, 3) uint8 RGB.
+    """
+    d = np.asarray(depth, dtype=np.float32)
+    valid = np.isfinite(d) & (d > 0)
+    near = 1.0 - np.clip(np.where(valid, d, max_depth), 0.0, max_depth) / max_depth
+    u8 = np.round(255.0 * near).astype(np.uint8)
+    if u8.shape[:2] != image.shape[:2]:
+        u8 = cv2.resize(u8, (image.shape[1], image.shape[0]), interpolation=cv2.INTER_NEAREST)
+    if colormap == "gray":
+        coloured = np.repeat(u8[:, :, None], 3, axis=2)
+    else:
+        maps = {
+            "jet": cv2.COLORMAP_JET,
+            "turbo": cv2.COLORMAP_TURBO,
+            "inferno": cv2.COLORMAP_INFERNO,
+        }
+        if colormap not in maps:
+            raise ValueError(f"unknown colormap {colormap!r} (known: gray, {', '.join(maps)})")
+        coloured = cv2.cvtColor(cv2.applyColorMap(u8, maps[colormap]), cv2.COLOR_BGR2RGB)
+    img = np.ascontiguousarray(image, dtype=np.uint8)
+    if mode == "side":
+        return np.hstack([img, coloured])
+    if mode == "blend":
+        return cv2.addWeighted(img, 1.0 - alpha, coloured, alpha, 0.0)
+    raise ValueError(f"depth overlay mode must be 'side' or 'blend', not {mode!r}")
