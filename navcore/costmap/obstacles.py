@@ -1,0 +1,69 @@
+"""Obstacle layer: a point cloud projected onto the ground plane.
+
+As in the paper (and Navigation2's obstacle layer without ray clearing), every point is
+moved into the map frame, and a cell is occupied when at least one point lies inside a
+height band above the floor: the floor itself (below ``z_min``) and overhangs above
+``z_max`` (ceilings, signs) are not obstacles, a person's legs, torso and head are.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+
+from navcore.costmap.grid import GridSpec
+from navcore.types import FloatArray
+
+BoolArray = npt.NDArray[np.bool_]
+
+
+def points_to_map(points: FloatArray, T_map_sensor: FloatArray) -> FloatArray:
+    """(N, 3) sensor-frame points -> (N, 3) float32 map-frame points [m].
+
+    NaN/inf rows stay non-finite (the matrix product propagates them); callers drop them.
+    """
+    p = np.asarray(points)
+    T = np.asarray(T_map_sensor, dtype=np.float64)
+    if p.ndim != 2 or p.shape[1] != 3:
+        raise ValueError(f"points must be (N, 3), got {p.shape}")
+    if T.shape != (4, 4) or not np.all(np.isfinite(T)):
+        raise ValueError(f"T_map_sensor must be a finite (4, 4) transform, got shape {T.shape}")
+    R = T[:3, :3].astype(np.float32)
+    t = T[:3, 3].astype(np.float32)
+    return p.astype(np.float32, copy=False) @ R.T + t
+
+
+def obstacle_grid(
+    points: FloatArray,
+    T_map_sensor: FloatArray,
+    spec: GridSpec,
+    *,
+    z_min: float = 0.1,
+    z_max: float = 1.8,
+    floor_z: float = 0.0,
+) -> BoolArray:
+    """Occupancy of each cell: (H, W) bool, True where a point lies in the height band.
+
+    Args:
+        points: (N, 3) points in the sensor frame [m]; non-finite rows are ignored.
+        T_map_sensor: (4, 4) sensor -> map transform.
+        spec: the grid to fill.
+        z_min, z_max: height band above the floor, inclusive [m].
+        floor_z: height of the floor in the map frame [m].
+    """
+    if not z_max > z_min:
+        raise ValueError(f"height band needs z_max > z_min, got [{z_min}, {z_max}]")
+    h, w = spec.shape
+    occupied = np.zeros(h * w, dtype=np.bool_)
+    if len(points) == 0:
+        return occupied.reshape(h, w)
+    p = np.asarray(points)
+    finite = np.isfinite(p).all(axis=1) if p.ndim == 2 else None
+    if finite is not None and not finite.all():
+        p = p[finite]
+    p_map = points_to_map(p, T_map_sensor)
+    z = p_map[:, 2]
+    band = (z >= floor_z + z_min) & (z <= floor_z + z_max)
+    inside = spec.flat_indices(p_map[band, 0], p_map[band, 1])
+    occupied[inside] = True
+    return occupied.reshape(h, w)
