@@ -5,8 +5,10 @@ Both models share one interface: ``project`` maps (N, 3) points in the camera fr
 ``backproject`` maps pixels to unit rays. Points at or behind the image plane
 (z <= ``min_depth``) are never projected: their mask is False and their pixels NaN.
 
-``T_robot_camera`` places the camera on the robot; ``camera_from_robot`` builds it from a
+``T_robot_camera`` places the camera on the robot; ``camera_mount`` builds it from a
 mounting height, forward offset and pitch, the usual way a frontal camera is specified.
+LiDAR points reach the image through the robot frame: ``T_camera_lidar`` =
+inverse(T_robot_camera) @ T_robot_lidar (``project_lidar``).
 """
 
 from __future__ import annotations
@@ -70,6 +72,10 @@ class CameraModel(Protocol):
 
     def project(self, p_camera: FloatArray) -> tuple[FloatArray, BoolArray]:
         """(N, 3) camera-frame points -> ((N, 2) pixels, (N,) in front and inside image)."""
+        ...
+
+    def project_unclipped(self, p_camera: FloatArray) -> tuple[FloatArray, BoolArray]:
+        """Like ``project`` but keeps pixels outside the image (still refuses points behind)."""
         ...
 
     def backproject(self, uv: FloatArray) -> FloatArray:
@@ -173,6 +179,18 @@ class FisheyeCamera:
         return theta * (1 + t2 * (k1 + t2 * (k2 + t2 * (k3 + t2 * k4))))
 
     def project(self, p_camera: FloatArray) -> tuple[FloatArray, BoolArray]:
+        uv, front = self.project_unclipped(p_camera)
+        inside = front.copy()
+        inside[front] = (
+            (uv[front, 0] >= 0)
+            & (uv[front, 0] < self.width)
+            & (uv[front, 1] >= 0)
+            & (uv[front, 1] < self.height)
+        )
+        return uv, inside
+
+    def project_unclipped(self, p_camera: FloatArray) -> tuple[FloatArray, BoolArray]:
+        """Like ``project`` but keeps pixels outside the image (still refuses points behind)."""
         p = np.asarray(p_camera, dtype=np.float64).reshape(-1, 3)
         r_xy = np.hypot(p[:, 0], p[:, 1])
         theta = np.arctan2(r_xy, p[:, 2])
@@ -186,14 +204,7 @@ class FisheyeCamera:
             [self.fx * p[:, 0] * scale + self.cx, self.fy * p[:, 1] * scale + self.cy], axis=1
         )
         uv[~front] = np.nan
-        inside = front.copy()
-        inside[front] = (
-            (uv[front, 0] >= 0)
-            & (uv[front, 0] < self.width)
-            & (uv[front, 1] >= 0)
-            & (uv[front, 1] < self.height)
-        )
-        return uv, inside
+        return uv, front
 
     def backproject(self, uv: FloatArray) -> FloatArray:
         q = np.asarray(uv, dtype=np.float64).reshape(-1, 2)
@@ -223,3 +234,38 @@ def project_world(
     p_cam = transform_points(T_camera_map, p_map)
     uv, ok = camera.project(p_cam)
     return uv, ok, p_cam[:, 2]
+
+
+def T_camera_lidar(camera: CameraModel, T_robot_lidar: FloatArray) -> FloatArray:
+    """(4, 4) transform LiDAR frame -> camera frame, through the robot frame."""
+    return invert_transform(camera.T_robot_camera) @ np.asarray(T_robot_lidar, dtype=np.float64)
+
+
+def project_lidar(
+    camera: CameraModel, T_robot_lidar: FloatArray, p_lidar: FloatArray
+) -> tuple[FloatArray, BoolArray, FloatArray]:
+    """Project (N, 3) LiDAR-frame points into the image.
+
+    Returns (N, 2) pixels (NaN for points behind the camera), (N,) validity (in front and
+    inside the image) and (N, 3) the points in the camera frame [m].
+    """
+    p_cam = transform_points(T_camera_lidar(camera, T_robot_lidar), p_lidar)
+    uv, ok = camera.project(p_cam)
+    return uv, ok, p_cam
+
+
+def backproject_depth(camera: CameraModel, uv: FloatArray, depth: FloatArray) -> FloatArray:
+    """(N, 2) pixels with (N,) depth along the optical axis [m] -> (N, 3) camera points."""
+    rays = camera.backproject(uv)
+    z = np.asarray(depth, dtype=np.float64).reshape(-1)
+    return rays * (z / rays[:, 2])[:, None]
+
+
+def optical_axis_yaw(camera: CameraModel, T_map_robot: FloatArray) -> float:
+    """Map-frame yaw of the camera's optical axis projected on the ground plane [rad].
+
+    A facing angle in the camera's ground plane (0 = along the optical axis, positive to
+    the camera's left) becomes a map-frame facing by adding this yaw.
+    """
+    axis = (np.asarray(T_map_robot, dtype=np.float64) @ camera.T_robot_camera)[:3, 2]
+    return float(math.atan2(axis[1], axis[0]))

@@ -1,0 +1,234 @@
+"""ByteTrack multi-object tracking of person boxes.
+
+Follows Zhang et al., "ByteTrack: Multi-Object Tracking by Associating Every Detection
+Box" (ECCV 2022) and its reference ``BYTETracker.update``: every track (tracked and lost)
+is predicted with a box Kalman filter; high-score boxes are matched first to all of them
+by IoU with the Hungarian algorithm; low-score boxes are then matched to the tracks still
+unmatched that were tracked in the previous frame (occluded people give low scores);
+unconfirmed tracks (seen once) get the remaining high boxes; the rest of the high boxes
+start new tracks; lost tracks are kept ``track_buffer`` frames (the paper's 40) before
+removal, so an ID survives a short occlusion. One call of ``update`` is one camera frame.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+from scipy.optimize import linear_sum_assignment
+
+from navcore.perception import kalman_box
+from navcore.perception.boxes import as_boxes, iou_matrix, xyah_to_xyxy, xyxy_to_xyah
+
+FloatArray = npt.NDArray[np.floating[Any]]
+
+
+class TrackState(enum.Enum):
+    NEW = 0
+    TRACKED = 1
+    LOST = 2
+    REMOVED = 3
+
+
+@dataclass(frozen=True)
+class ByteTrackOptions:
+    high_threshold: float = 0.5
+    """boxes with at least this score take part in the first association"""
+    low_threshold: float = 0.1
+    """boxes scoring in (low, high) take part in the second association only"""
+    new_track_threshold: float = 0.6
+    """an unmatched high box starts a track only with at least this score"""
+    match_iou_high: float = 0.2
+    """least IoU for the first association (ByteTrack's match_thresh 0.8 as a distance)"""
+    match_iou_low: float = 0.5
+    """least IoU for the second (low-score) association"""
+    match_iou_unconfirmed: float = 0.3
+    """least IoU to confirm a track seen once"""
+    track_buffer: int = 40
+    """camera frames a lost track is kept before it is removed"""
+    fuse_score: bool = True
+    """weight the IoU of the first association by the box score (ByteTrack's default)"""
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.low_threshold <= self.high_threshold <= 1.0:
+            raise ValueError("need 0 <= low_threshold <= high_threshold <= 1")
+        if self.track_buffer < 0:
+            raise ValueError("track_buffer must be >= 0")
+
+
+@dataclass
+class Track:
+    """One tracklet; ``mean``/``cov`` are the box Kalman state (xyah + rates)."""
+
+    track_id: int
+    mean: FloatArray
+    cov: FloatArray
+    score: float
+    state: TrackState = TrackState.NEW
+    activated: bool = False
+    start_frame: int = 0
+    last_frame: int = 0
+    """last frame a box was matched to this track"""
+    hits: int = 1
+    det_index: int = -1
+    """index of the detection matched in the latest frame, -1 when none"""
+
+    @property
+    def box(self) -> FloatArray:
+        """(4,) x0, y0, x1, y1 of the filtered box [px]."""
+        return xyah_to_xyxy(self.mean[None, :4])[0]
+
+
+@dataclass(frozen=True)
+class TrackOutput:
+    """A track matched to a detection in the current frame."""
+
+    track_id: int
+    box: FloatArray
+    """(4,) filtered box [px]"""
+    det_index: int
+    """index of the matched detection in the frame's list"""
+    score: float
+    confirmed: bool
+    """False for a track seen in this frame only (ByteTrack confirms it on its 2nd frame)"""
+
+
+def _assign(
+    cost: FloatArray, max_cost: float
+) -> tuple[list[tuple[int, int]], list[int], list[int]]:
+    """Hungarian assignment refusing pairs dearer than ``max_cost``."""
+    n, m = cost.shape
+    if n == 0 or m == 0:
+        return [], list(range(n)), list(range(m))
+    big = max_cost + 1e5
+    c = np.where(cost <= max_cost, cost, big)
+    rows, cols = linear_sum_assignment(c)
+    pairs = [(int(r), int(k)) for r, k in zip(rows, cols, strict=True) if c[r, k] <= max_cost]
+    mr = {r for r, _ in pairs}
+    mc = {k for _, k in pairs}
+    return pairs, [r for r in range(n) if r not in mr], [k for k in range(m) if k not in mc]
+
+
+@dataclass
+class ByteTracker:
+    """Stateful ByteTrack tracker; ``update`` once per camera frame."""
+
+    options: ByteTrackOptions = field(default_factory=ByteTrackOptions)
+    frame_id: int = 0
+    tracks: list[Track] = field(default_factory=list)
+    _next_id: int = 1
+
+    def reset(self) -> None:
+        self.frame_id = 0
+        self.tracks = []
+        self._next_id = 1
+
+    def _predict_all(self) -> None:
+        if not self.tracks:
+            return
+        mean = np.stack([t.mean for t in self.tracks])
+        cov = np.stack([t.cov for t in self.tracks])
+        lost = np.array([t.state != TrackState.TRACKED for t in self.tracks])
+        mean[lost, 7] = 0.0  # a lost box keeps its height (as in ByteTrack)
+        mean, cov = kalman_box.predict(mean, cov)
+        for i, t in enumerate(self.tracks):
+            t.mean, t.cov = mean[i], cov[i]
+
+    def _correct(
+        self, pairs: list[tuple[Track, int]], xyah: FloatArray, scores: FloatArray
+    ) -> None:
+        if not pairs:
+            return
+        mean = np.stack([t.mean for t, _ in pairs])
+        cov = np.stack([t.cov for t, _ in pairs])
+        z = np.stack([xyah[d] for _, d in pairs])
+        mean, cov = kalman_box.update(mean, cov, z)
+        for i, (t, d) in enumerate(pairs):
+            t.mean, t.cov = mean[i], cov[i]
+            t.score = float(scores[d])
+            t.det_index = d
+            t.last_frame = self.frame_id
+            t.hits += 1
+            t.state = TrackState.TRACKED
+            t.activated = True
+
+    def update(self, boxes: FloatArray, scores: FloatArray) -> list[TrackOutput]:
+        """Associate one frame's (N, 4) boxes and (N,) scores.
+
+        Returns every track matched to a box in this frame, new unconfirmed ones included
+        (``confirmed`` False), ordered by track id.
+        """
+        opts = self.options
+        self.frame_id += 1
+        b = as_boxes(boxes)
+        s = np.asarray(scores, dtype=np.float64).reshape(-1)
+        xyah = xyxy_to_xyah(b)
+        for t in self.tracks:
+            t.det_index = -1
+        self._predict_all()
+
+        high = np.flatnonzero(s >= opts.high_threshold)
+        low = np.flatnonzero((s > opts.low_threshold) & (s < opts.high_threshold))
+        confirmed = [t for t in self.tracks if t.activated]
+        unconfirmed = [t for t in self.tracks if not t.activated]
+
+        # 1st association: high boxes against every confirmed track, tracked or lost.
+        pool_boxes = np.array([t.box for t in confirmed]).reshape(-1, 4)
+        iou = iou_matrix(pool_boxes, b[high])
+        if opts.fuse_score and len(high):
+            iou = iou * s[high][None, :]
+        pairs, rest_t, rest_d = _assign(1.0 - iou, 1.0 - opts.match_iou_high)
+        self._correct([(confirmed[r], int(high[k])) for r, k in pairs], xyah, s)
+        high_left = high[rest_d]
+
+        # 2nd association: low boxes against the still unmatched, previously tracked ones.
+        r_tracked = [confirmed[i] for i in rest_t if confirmed[i].state == TrackState.TRACKED]
+        iou = iou_matrix(np.array([t.box for t in r_tracked]).reshape(-1, 4), b[low])
+        pairs, rest_t2, _ = _assign(1.0 - iou, 1.0 - opts.match_iou_low)
+        self._correct([(r_tracked[r], int(low[k])) for r, k in pairs], xyah, s)
+        for i in rest_t2:
+            r_tracked[i].state = TrackState.LOST
+
+        # Unconfirmed tracks (seen in one frame) take the remaining high boxes or die.
+        iou = iou_matrix(np.array([t.box for t in unconfirmed]).reshape(-1, 4), b[high_left])
+        pairs, rest_u, rest_d = _assign(1.0 - iou, 1.0 - opts.match_iou_unconfirmed)
+        self._correct([(unconfirmed[r], int(high_left[k])) for r, k in pairs], xyah, s)
+        for i in rest_u:
+            unconfirmed[i].state = TrackState.REMOVED
+
+        # New tracks from the high boxes nobody claimed.
+        fresh = [int(d) for d in high_left[rest_d] if s[d] >= opts.new_track_threshold]
+        if fresh:
+            mean, cov = kalman_box.initiate(xyah[fresh])
+            for i, d in enumerate(fresh):
+                t = Track(
+                    track_id=self._next_id,
+                    mean=mean[i],
+                    cov=cov[i],
+                    score=float(s[d]),
+                    start_frame=self.frame_id,
+                    last_frame=self.frame_id,
+                    det_index=d,
+                )
+                if self.frame_id == 1:  # ByteTrack confirms the first frame's tracks at once
+                    t.activated, t.state = True, TrackState.TRACKED
+                self._next_id += 1
+                self.tracks.append(t)
+
+        for t in self.tracks:
+            if t.state == TrackState.LOST and self.frame_id - t.last_frame > opts.track_buffer:
+                t.state = TrackState.REMOVED
+        self.tracks = [t for t in self.tracks if t.state != TrackState.REMOVED]
+        return [
+            TrackOutput(t.track_id, t.box, t.det_index, t.score, t.activated)
+            for t in self.tracks
+            if t.state in (TrackState.TRACKED, TrackState.NEW) and t.det_index >= 0
+        ]
+
+    @property
+    def live_ids(self) -> set[int]:
+        """Ids of the tracks not yet removed (tracked, lost or unconfirmed)."""
+        return {t.track_id for t in self.tracks}

@@ -1,0 +1,228 @@
+"""Simulation person detector: boxes the people the camera really sees, with detector noise.
+
+Stands in for a YOLO-class detector (and a pose estimator, for body facing) when running in
+the simulator. For each true person it projects the body cylinder (radius, from their
+elevation up to elevation + height) into the camera at the true robot pose, cuts the box at
+the image edges, and tests occlusion:
+
+- with ``frame.depth``: inside the box, pixels within ``depth_tolerance`` of the body's depth
+  are the person, nearer ones occluders (people or props); the box shrinks to the person's
+  visible pixels and is dropped when less than ``min_visible`` of it is seen;
+- without depth: geometrically, against nearer people's projected boxes only (props are not
+  in the ground truth), column by column.
+
+Then: misses (``miss_rate``), box-edge noise, scores (lower when occluded, as real detectors
+do, which feeds ByteTrack's low-score association), false positives (Poisson, low scores)
+and a noisy facing in the camera's ground plane (``PersonDetection.facing`` convention).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from navcore.errors import ConfigError
+from navcore.perception.base import DETECTORS
+from navcore.perception.camera import CameraModel, invert_transform, optical_axis_yaw
+from navcore.perception.camera import transform_points as apply
+from navcore.types import PersonDetection, SensorFrame, TruePerson, wrap_angle
+
+FloatArray = npt.NDArray[np.floating[Any]]
+
+_ANGLES = np.linspace(0.0, 2.0 * math.pi, 24, endpoint=False)
+
+
+@dataclass(frozen=True)
+class SimDetectorOptions:
+    box_noise_px: float = 2.0
+    """1-sigma noise of each box edge [px]"""
+    box_noise_rel: float = 0.02
+    """additional 1-sigma edge noise as a fraction of the box height"""
+    miss_rate: float = 0.03
+    """probability that a visible person is not detected in a frame"""
+    false_positive_rate: float = 0.05
+    """mean number of false boxes per frame (Poisson)"""
+    score_mean: float = 0.85
+    score_std: float = 0.07
+    """true-positive scores ~ N(mean, std), scaled by (0.5 + 0.5 * visible fraction)"""
+    fp_score_min: float = 0.1
+    fp_score_max: float = 0.6
+    """false-positive scores ~ U(min, max)"""
+    min_visible: float = 0.3
+    """a person less visible than this (occlusion) is not detected"""
+    min_in_frame: float = 0.25
+    """nor one with less than this fraction of the body box inside the image"""
+    min_box_height: float = 12.0
+    """nor one whose box is shorter [px]"""
+    max_range: float = 20.0
+    """nor one further along the optical axis [m]"""
+    depth_tolerance: float = 0.3
+    """depth pixels within body radius + this of the body's depth belong to it [m]"""
+    facing: bool = True
+    """estimate body facing (a pose estimator's output)"""
+    facing_std: float = 0.3
+    """1-sigma noise of the facing estimate [rad]"""
+    seed: int = 0
+
+
+@DETECTORS.register("sim", options=SimDetectorOptions)
+class SimDetector:
+    """Ground-truth-based detector; needs ``frame.truth`` and ``frame.camera``."""
+
+    def __init__(self, options: SimDetectorOptions | None = None, *, seed: int | None = None):
+        self.options = options or SimDetectorOptions()
+        self._rng = np.random.default_rng(self.options.seed if seed is None else seed)
+
+    def reset(self, seed: int | None = None) -> None:
+        self._rng = np.random.default_rng(self.options.seed if seed is None else seed)
+
+    def detect(self, frame: SensorFrame) -> list[PersonDetection]:
+        if frame.image is None or frame.camera is None:
+            return []
+        if frame.truth is None:
+            raise ConfigError("the 'sim' detector needs simulator ground truth (frame.truth)")
+        cam = frame.camera
+        T_map_robot = frame.truth.robot.matrix4()
+        T_cam_map = invert_transform(T_map_robot @ cam.T_robot_camera)
+        visible = self.visible_boxes(frame.truth.people, cam, T_cam_map, frame.depth)
+        axis_yaw = optical_axis_yaw(cam, T_map_robot)
+        return self._corrupt(visible, cam, axis_yaw)
+
+    # -- what the camera sees ----------------------------------------------------------
+    def visible_boxes(
+        self,
+        people: tuple[TruePerson, ...],
+        camera: CameraModel,
+        T_camera_map: FloatArray,
+        depth: FloatArray | None,
+    ) -> list[tuple[TruePerson, FloatArray, float]]:
+        """(person, cut and occlusion-shrunk box (4,), visible fraction) of each seen person."""
+        o = self.options
+        projected = []
+        for person in people:
+            c = apply(T_camera_map, np.array([[*person.position, person.elevation + 0.5]]))[0]
+            if c[2] > o.max_range:
+                continue
+            ring = np.stack(
+                [
+                    person.position[0] + person.radius * np.cos(_ANGLES),
+                    person.position[1] + person.radius * np.sin(_ANGLES),
+                ],
+                axis=1,
+            )
+            z0, z1 = person.elevation, person.elevation + person.height
+            body = np.concatenate(
+                [np.c_[ring, np.full(len(ring), z0)], np.c_[ring, np.full(len(ring), z1)]]
+            )
+            uv, front = camera.project_unclipped(apply(T_camera_map, body))
+            if not front.all():  # partly behind the camera: too close to box
+                continue
+            full = np.array([uv[:, 0].min(), uv[:, 1].min(), uv[:, 0].max(), uv[:, 1].max()])
+            cut = np.clip(full, 0.0, [camera.width, camera.height, camera.width, camera.height])
+            area = (full[2] - full[0]) * (full[3] - full[1])
+            cut_area = max(cut[2] - cut[0], 0.0) * max(cut[3] - cut[1], 0.0)
+            if (
+                area <= 0
+                or cut_area / area < o.min_in_frame
+                or full[3] - full[1] < o.min_box_height
+            ):
+                continue
+            projected.append((person, full, cut, float(c[2])))
+        projected.sort(key=lambda item: item[3])  # nearest first
+        out = []
+        for i, (person, _full, cut, z) in enumerate(projected):
+            if depth is not None:
+                box, vis = self._depth_visibility(cut, z, person.radius, depth)
+            else:
+                nearer = [p[2] for p in projected[:i]]
+                box, vis = _geometric_visibility(cut, nearer)
+            if vis >= o.min_visible and box[3] - box[1] >= o.min_box_height * 0.5:
+                out.append((person, box, vis))
+        return out
+
+    def _depth_visibility(
+        self, cut: FloatArray, z: float, radius: float, depth: FloatArray
+    ) -> tuple[FloatArray, float]:
+        c0, r0 = math.floor(cut[0]), math.floor(cut[1])
+        c1, r1 = math.ceil(cut[2]), math.ceil(cut[3])
+        patch = np.asarray(depth)[r0:r1, c0:c1]
+        if patch.size == 0:
+            return cut, 0.0
+        tol = radius + self.options.depth_tolerance
+        mine = np.abs(patch - z) <= tol
+        nearer = patch < z - tol
+        seen, hidden = int(mine.sum()), int(nearer.sum())
+        if seen == 0:
+            return cut, 0.0
+        rows = np.flatnonzero(mine.any(axis=1))
+        cols = np.flatnonzero(mine.any(axis=0))
+        box = np.array(
+            [
+                max(cut[0], c0 + cols[0]),
+                max(cut[1], r0 + rows[0]),
+                min(cut[2], c0 + cols[-1] + 1),
+                min(cut[3], r0 + rows[-1] + 1),
+            ],
+            dtype=np.float64,
+        )
+        return box, seen / (seen + hidden)
+
+    # -- detector noise ------------------------------------------------------------------
+    def _corrupt(
+        self,
+        visible: list[tuple[TruePerson, FloatArray, float]],
+        camera: CameraModel,
+        axis_yaw: float,
+    ) -> list[PersonDetection]:
+        o, rng = self.options, self._rng
+        w, h = float(camera.width), float(camera.height)
+        dets = []
+        for person, box, vis in visible:
+            if rng.random() < o.miss_rate:
+                continue
+            std = math.hypot(o.box_noise_px, o.box_noise_rel * (box[3] - box[1]))
+            b = box + rng.normal(0.0, std, 4)
+            b = np.array([min(b[0], b[2]), min(b[1], b[3]), max(b[0], b[2]), max(b[1], b[3])])
+            b = np.clip(b, 0.0, [w, h, w, h])
+            if b[2] - b[0] < 1.0 or b[3] - b[1] < 1.0:
+                continue
+            score = float(np.clip(rng.normal(o.score_mean, o.score_std), 0.05, 0.99))
+            score *= 0.5 + 0.5 * vis
+            facing = facing_std = None
+            if o.facing:
+                facing = wrap_angle(person.heading - axis_yaw + rng.normal(0.0, o.facing_std))
+                facing_std = o.facing_std
+            dets.append(PersonDetection(b, score, facing, facing_std))
+        for _ in range(int(rng.poisson(o.false_positive_rate))):
+            bh = rng.uniform(30.0, 0.6 * h)
+            bw = bh * rng.uniform(0.3, 0.5)
+            x0, y0 = rng.uniform(0.0, max(w - bw, 1.0)), rng.uniform(0.0, max(h - bh, 1.0))
+            score = float(rng.uniform(o.fp_score_min, o.fp_score_max))
+            dets.append(PersonDetection(np.array([x0, y0, x0 + bw, y0 + bh]), score))
+        return dets
+
+
+def _geometric_visibility(
+    cut: FloatArray, nearer: list[FloatArray], columns: int = 32
+) -> tuple[FloatArray, float]:
+    """Visible fraction of a box behind nearer people's boxes, and the visible columns' box.
+
+    A column of the box is hidden when a nearer box spans it and covers at least half the
+    box's rows."""
+    xs = np.linspace(cut[0], cut[2], columns + 1)
+    mid = (xs[:-1] + xs[1:]) / 2
+    hidden = np.zeros(columns, dtype=bool)
+    height = max(cut[3] - cut[1], 1e-9)
+    for nb in nearer:
+        v = max(min(cut[3], nb[3]) - max(cut[1], nb[1]), 0.0) / height
+        if v >= 0.5:
+            hidden |= (mid >= nb[0]) & (mid <= nb[2])
+    if hidden.all():
+        return cut, 0.0
+    seen = np.flatnonzero(~hidden)
+    box = np.array([xs[seen[0]], cut[1], xs[seen[-1] + 1], cut[3]])
+    return box, float((~hidden).mean())

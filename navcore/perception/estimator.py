@@ -1,0 +1,193 @@
+"""People estimators: the paper's sensor pipeline and a ground-truth stand-in.
+
+"sensors" (the paper's human motion extraction): on each camera frame, detector boxes go
+through ByteTrack; the boxes of matched tracks get LiDAR depth (k-means registration) and
+odometry takes them into the map frame; the per-track history gives smoothed positions,
+velocities and fused facing (``states.py``). On ticks without a camera image the tracks
+are only propagated (constant velocity), so ``update`` returns states at the tick rate.
+Positions are stamped with the LiDAR time (``frame.stamp``), the source of the 3D position.
+
+"ground_truth" builds the same ``HumanState`` s from the simulator's truth, for ablations:
+exact position and velocity, facing = body heading, z = elevation + ``z_fraction`` x body
+height (about 1 m for someone standing on the floor, as a registration would give).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from navcore.errors import ConfigError
+from navcore.perception.base import DETECTORS, PERCEPTION, Detector
+from navcore.perception.bytetrack import ByteTracker, ByteTrackOptions
+from navcore.perception.camera import CameraModel, optical_axis_yaw, project_world
+from navcore.perception.registration import DepthRegistrar, RegistrationOptions
+from navcore.perception.states import HumanStateBuilder, StateOptions
+from navcore.registry import make_options
+from navcore.types import FloatArray, HumanState, SensorFrame, TruePerson, wrap_angle
+
+
+@dataclass(frozen=True)
+class SensorsEstimatorOptions:
+    detector: Mapping[str, Any] = field(default_factory=lambda: {"plugin": "sim"})
+    """detector config, ``{"plugin": name, **params}``"""
+    tracker: Mapping[str, Any] = field(default_factory=dict)
+    """ByteTrackOptions fields"""
+    registration: Mapping[str, Any] = field(default_factory=dict)
+    """RegistrationOptions fields"""
+    states: Mapping[str, Any] = field(default_factory=dict)
+    """StateOptions fields"""
+
+
+@PERCEPTION.register("sensors", options=SensorsEstimatorOptions)
+class SensorsEstimator:
+    """Detector + ByteTrack + LiDAR depth registration + human-state builder."""
+
+    def __init__(
+        self,
+        options: SensorsEstimatorOptions | None = None,
+        *,
+        seed: int | None = None,
+        detector: Detector | None = None,
+    ) -> None:
+        self.options = o = options or SensorsEstimatorOptions()
+        if detector is None:
+            det_cfg = dict(o.detector)
+            if seed is not None and det_cfg.get("plugin") == "sim":
+                det_cfg.setdefault("seed", int(seed))
+            detector = DETECTORS.build(det_cfg)
+        self.detector = detector
+        self.tracker = ByteTracker(
+            make_options(ByteTrackOptions, o.tracker, where="perception.sensors.tracker")
+        )
+        self.registrar = DepthRegistrar(
+            make_options(
+                RegistrationOptions, o.registration, where="perception.sensors.registration"
+            )
+        )
+        self.builder = HumanStateBuilder(
+            make_options(StateOptions, o.states, where="perception.sensors.states")
+        )
+        self._confirmed: set[int] = set()
+        self.last_detections: list = []
+        """the detections of the latest camera frame (for display)"""
+
+    def reset(self) -> None:
+        self.tracker.reset()
+        self.builder.reset()
+        self._confirmed.clear()
+        self.last_detections = []
+        reset = getattr(self.detector, "reset", None)
+        if callable(reset):
+            reset()
+
+    def update(self, frame: SensorFrame) -> tuple[HumanState, ...]:
+        if frame.image is not None and frame.camera is not None:
+            self._camera_update(frame, frame.camera)
+        return self.builder.states(frame.stamp, ids=self._confirmed)
+
+    def _camera_update(self, frame: SensorFrame, camera: CameraModel) -> None:
+        dets = self.detector.detect(frame)
+        self.last_detections = dets
+        boxes = np.array([d.box for d in dets], dtype=np.float64).reshape(-1, 4)
+        scores = np.array([d.score for d in dets], dtype=np.float64)
+        matched = self.tracker.update(boxes, scores)
+        live = self.tracker.live_ids
+        self._confirmed = {t.track_id for t in self.tracker.tracks if t.activated} & live
+        self.builder.forget(live)
+        if not matched:
+            return
+        T_map_robot = frame.odom.matrix4()
+        reg = self.registrar.register(
+            frame.points,
+            frame.T_robot_lidar,
+            camera,
+            boxes[[m.det_index for m in matched]],
+            T_map_robot,
+        )
+        axis_yaw = optical_axis_yaw(camera, T_map_robot)
+        for i, m in enumerate(matched):
+            if not reg.ok[i]:
+                continue
+            det = dets[m.det_index]
+            facing = None if det.facing is None else wrap_angle(det.facing + axis_yaw)
+            self.builder.observe(m.track_id, frame.stamp, reg.p_map[i], facing, det.facing_std)
+
+
+@dataclass(frozen=True)
+class GroundTruthEstimatorOptions:
+    max_range: float = math.inf
+    """people further from the robot are not reported [m]"""
+    visible_only: bool = False
+    """report only people whose centre projects into the (latest) camera image"""
+    history_time: float = 3.0
+    """how far back ``HumanState.history`` reaches [s]"""
+    z_fraction: float = 0.6
+    """z = elevation + z_fraction x body height"""
+    position_std: float = 0.01
+    """reported 1-sigma position uncertainty [m]"""
+
+
+@PERCEPTION.register("ground_truth", options=GroundTruthEstimatorOptions)
+class GroundTruthEstimator:
+    """HumanStates straight from ``frame.truth`` (the simulator's people)."""
+
+    def __init__(self, options: GroundTruthEstimatorOptions | None = None, **_: Any) -> None:
+        self.options = options or GroundTruthEstimatorOptions()
+        self._history: dict[int, deque[tuple[float, FloatArray]]] = {}
+        self._camera: CameraModel | None = None
+
+    def reset(self) -> None:
+        self._history.clear()
+        self._camera = None
+
+    def _visible(self, person: TruePerson, frame: SensorFrame) -> bool:
+        if self._camera is None or frame.truth is None:
+            return False
+        centre = np.array([[*person.position, person.elevation + 0.5 * person.height]])
+        _, ok, _ = project_world(self._camera, frame.truth.robot.matrix4(), centre)
+        return bool(ok[0])
+
+    def update(self, frame: SensorFrame) -> tuple[HumanState, ...]:
+        if frame.truth is None:
+            raise ConfigError("the 'ground_truth' perception needs simulator truth (frame.truth)")
+        o = self.options
+        if frame.camera is not None:
+            self._camera = frame.camera
+        robot = frame.truth.robot
+        out = []
+        seen = set()
+        for p in frame.truth.people:
+            seen.add(p.id)
+            hist = self._history.setdefault(p.id, deque())
+            if not hist or frame.stamp > hist[-1][0]:
+                hist.append((frame.stamp, np.asarray(p.position, dtype=np.float64).copy()))
+            while hist and hist[0][0] < frame.stamp - o.history_time - 1e-9:
+                hist.popleft()
+            if robot.distance_to(p.position) > o.max_range:
+                continue
+            if o.visible_only and not self._visible(p, frame):
+                continue
+            out.append(
+                HumanState(
+                    id=p.id,
+                    position=np.asarray(p.position, dtype=np.float64).copy(),
+                    velocity=np.asarray(p.velocity, dtype=np.float64).copy(),
+                    stamp=frame.stamp,
+                    dynamic=True,
+                    history=np.stack([h[1] for h in hist]),
+                    history_stamps=np.array([h[0] for h in hist]),
+                    z=p.elevation + o.z_fraction * p.height,
+                    position_std=o.position_std,
+                    facing=p.heading,
+                    facing_std=0.0,
+                )
+            )
+        for pid in [k for k in self._history if k not in seen]:
+            del self._history[pid]
+        return tuple(sorted(out, key=lambda s: s.id))

@@ -1,0 +1,159 @@
+"""LiDAR depth registration of person boxes: 3D positions for 2D detections.
+
+Follows the paper's perception module: project the LiDAR points into the image, take the
+points inside each (horizontally shrunk) person box, cluster their depths with k-means
+(3 clusters) and take the dominant cluster as the person; fewer than ``min_points`` points
+means no position for that box in this frame (``ok`` False), never a guess.
+
+Choices made here, beyond the paper's sentence:
+- depth = distance along the optical axis (camera z); the clusters are found on it;
+- floor returns (below ``min_height`` in the robot frame) are dropped before clustering,
+  since the bottom of every standing person's box looks at the floor;
+- consecutive clusters closer than ``merge_gap`` are merged first, so a person split in two
+  by a fixed k does not lose the vote to the wall behind; ties go to the nearer cluster;
+- the position is the dominant cluster's mean 3D point (not a range along the box-centre
+  ray), pushed ``surface_offset`` further away from the LiDAR in the ground plane: the
+  returns lie on the body's near surface. For a cylinder of radius r seen through the
+  central fraction s of its width, the mean return is r * (s sqrt(1 - s^2) + asin s) / (2 s)
+  in front of the axis (0.94 r for s = 0.6, pi/4 r for the whole width), the default
+  offset. Its height is kept (someone on a ladder stands higher).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from navcore.perception.boxes import as_boxes, shrink_boxes
+from navcore.perception.camera import CameraModel, T_camera_lidar, transform_points
+from navcore.perception.kmeans1d import kmeans_1d, merge_close
+
+FloatArray = npt.NDArray[np.floating[Any]]
+BoolArray = npt.NDArray[np.bool_]
+IntArray = npt.NDArray[np.int64]
+
+
+@dataclass(frozen=True)
+class RegistrationOptions:
+    box_shrink_x: float = 0.6
+    """fraction of the box width kept, about its centre (the sides see the background)"""
+    box_shrink_y: float = 0.9
+    """fraction of the box height kept"""
+    clusters: int = 3
+    """k of the depth k-means"""
+    min_points: int = 3
+    """fewer points in a box means no position this frame"""
+    merge_gap: float = 0.35
+    """clusters whose depths differ by less are one surface [m]"""
+    min_height: float = 0.12
+    """points lower than this above the floor (robot frame) are ground returns [m]"""
+    max_height: float = 3.5
+    """points higher than this are ignored [m]"""
+    max_depth: float = 30.0
+    """points further along the optical axis are ignored [m]"""
+    body_radius: float = 0.2
+    """radius of a person's body, for the default surface offset [m]"""
+    surface_offset: float | None = None
+    """pushes the mean return from the body surface to its axis [m]; None: computed from
+    body_radius and box_shrink_x for a cylinder"""
+
+    def __post_init__(self) -> None:
+        if not (0 < self.box_shrink_x <= 1 and 0 < self.box_shrink_y <= 1):
+            raise ValueError("box_shrink_x and box_shrink_y must be in (0, 1]")
+        if self.clusters < 1 or self.min_points < 1:
+            raise ValueError("clusters and min_points must be >= 1")
+
+    @property
+    def offset(self) -> float:
+        """The surface-to-axis offset in use [m]."""
+        if self.surface_offset is not None:
+            return float(self.surface_offset)
+        s = self.box_shrink_x
+        return self.body_radius * (s * math.sqrt(1.0 - s * s) + math.asin(s)) / (2.0 * s)
+
+
+@dataclass(frozen=True)
+class Registration:
+    """Per-box results of one frame (row i belongs to box i)."""
+
+    ok: BoolArray
+    """(M,) a position was found"""
+    p_robot: FloatArray
+    """(M, 3) person position in the robot frame [m]; NaN where not ok"""
+    p_map: FloatArray
+    """(M, 3) the same in the map frame [m]; NaN where not ok"""
+    num_points: IntArray
+    """(M,) LiDAR points inside the shrunk box"""
+    num_dominant: IntArray
+    """(M,) points in the dominant cluster"""
+    depth: FloatArray
+    """(M,) mean depth of the dominant cluster along the optical axis [m]; NaN if not ok"""
+
+
+class DepthRegistrar:
+    """Registers LiDAR depth to person boxes (stateless)."""
+
+    def __init__(self, options: RegistrationOptions | None = None) -> None:
+        self.options = options or RegistrationOptions()
+
+    def register(
+        self,
+        points: FloatArray,
+        T_robot_lidar: FloatArray,
+        camera: CameraModel,
+        boxes: FloatArray,
+        T_map_robot: FloatArray,
+    ) -> Registration:
+        """points: (N, 3) LiDAR frame [m]; boxes: (M, 4) [px]; T_map_robot: (4, 4) odometry."""
+        o = self.options
+        b = as_boxes(boxes)
+        m = len(b)
+        ok = np.zeros(m, dtype=bool)
+        p_robot = np.full((m, 3), np.nan)
+        num_points = np.zeros(m, dtype=np.int64)
+        num_dom = np.zeros(m, dtype=np.int64)
+        depth = np.full(m, np.nan)
+        p_l = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+        T_rl = np.asarray(T_robot_lidar, dtype=np.float64)
+        if m and len(p_l):
+            # Height first (one row of the transform), so only plausible points are projected.
+            z_robot = p_l @ T_rl[2, :3] + T_rl[2, 3]
+            keep = (z_robot >= o.min_height) & (z_robot <= o.max_height)
+            p_l = p_l[keep]
+            p_cam = transform_points(T_camera_lidar(camera, T_rl), p_l)
+            uv, vis = camera.project(p_cam)
+            vis &= p_cam[:, 2] <= o.max_depth
+            p_cam, uv, p_l = p_cam[vis], uv[vis], p_l[vis]
+            sb = shrink_boxes(b, o.box_shrink_x, o.box_shrink_y)
+            inside = (
+                (uv[None, :, 0] >= sb[:, None, 0])
+                & (uv[None, :, 0] <= sb[:, None, 2])
+                & (uv[None, :, 1] >= sb[:, None, 1])
+                & (uv[None, :, 1] <= sb[:, None, 3])
+            )
+            num_points = inside.sum(axis=1).astype(np.int64)
+            for i in np.flatnonzero(num_points >= o.min_points):
+                idx = np.flatnonzero(inside[i])
+                d = p_cam[idx, 2]
+                km = kmeans_1d(d, o.clusters)
+                group, centers, counts = merge_close(km, o.merge_gap)
+                best = int(np.argmax(counts))  # argmax returns the nearest one on ties
+                members = group[km.labels(d)] == best
+                num_dom[i] = int(members.sum())
+                depth[i] = float(centers[best])
+                p_robot[i] = transform_points(T_rl, p_l[idx[members]]).mean(axis=0)
+                ok[i] = True
+            if o.offset and ok.any():
+                origin = T_rl[:2, 3]
+                ray = p_robot[ok, :2] - origin
+                dist = np.linalg.norm(ray, axis=1, keepdims=True)
+                p_robot[ok, :2] += ray / np.maximum(dist, 1e-9) * o.offset
+        T = np.asarray(T_map_robot, dtype=np.float64)
+        p_map = np.full((m, 3), np.nan)
+        if ok.any():
+            p_map[ok] = transform_points(T, p_robot[ok])
+        return Registration(ok, p_robot, p_map, num_points, num_dom, depth)

@@ -1,0 +1,99 @@
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from navcore.perception import kalman_box
+from navcore.perception.boxes import xyah_to_xyxy, xyxy_to_xyah
+from navcore.perception.bytetrack import ByteTracker, ByteTrackOptions, TrackState
+
+
+def box_at(u: float, v: float = 100.0, w: float = 30.0, h: float = 90.0) -> list[float]:
+    return [u - w / 2, v - h / 2, u + w / 2, v + h / 2]
+
+
+def ids_by_box(outs):
+    return {o.det_index: o.track_id for o in outs}
+
+
+def test_kalman_predicts_constant_velocity_box():
+    mean, cov = kalman_box.initiate(xyxy_to_xyah(np.array([box_at(100.0)])))
+    for k in range(1, 8):
+        mean, cov = kalman_box.predict(mean, cov)
+        mean, cov = kalman_box.update(mean, cov, xyxy_to_xyah(np.array([box_at(100.0 + 5 * k)])))
+    pred, _ = kalman_box.predict(mean, cov)
+    assert abs(xyah_to_xyxy(pred[:, :4])[0, 0] - (100 + 5 * 8 - 15)) < 1.5
+    assert np.all(np.linalg.eigvalsh(cov[0]) > 0)
+
+
+def test_track_keeps_its_id_through_a_five_frame_occlusion():
+    tracker = ByteTracker()
+    ids = []
+    for f in range(20):
+        u = 100.0 + 4.0 * f  # walking across the image, 4 px per frame
+        boxes = [box_at(u), box_at(400.0)]
+        if 8 <= f < 13:  # occluded for 5 frames: no box at all
+            boxes = [box_at(400.0)]
+        outs = tracker.update(np.array(boxes), np.full(len(boxes), 0.9))
+        m = {o.det_index: o for o in outs}
+        if f not in range(8, 13) and f > 0:
+            ids.append(m[0].track_id)
+        if 8 <= f < 13:
+            assert any(t.state == TrackState.LOST for t in tracker.tracks)
+    assert len(set(ids)) == 1
+    assert len(tracker.tracks) == 2
+
+
+def test_low_score_boxes_continue_tracks_but_start_none():
+    tracker = ByteTracker()
+    for f in range(3):
+        tracker.update(np.array([box_at(100.0 + f)]), np.array([0.9]))
+    tid = tracker.tracks[0].track_id
+    # partly occluded: score drops to 0.3, still the same person
+    outs = tracker.update(np.array([box_at(103.0), box_at(400.0)]), np.array([0.3, 0.3]))
+    assert [(o.track_id, o.det_index) for o in outs] == [(tid, 0)]
+    assert len(tracker.tracks) == 1  # the lone low box started nothing
+
+
+def test_new_tracks_need_confirmation_and_lost_ones_expire_after_the_buffer():
+    tracker = ByteTracker(ByteTrackOptions(track_buffer=40))
+    tracker.update(np.zeros((0, 4)), np.zeros(0))  # frame 1 empty
+    outs = tracker.update(np.array([box_at(200.0)]), np.array([0.9]))
+    assert len(outs) == 1 and not outs[0].confirmed
+    outs = tracker.update(np.array([box_at(201.0)]), np.array([0.9]))
+    assert outs[0].confirmed
+    tid = outs[0].track_id
+    for _ in range(40):
+        tracker.update(np.zeros((0, 4)), np.zeros(0))
+    assert tid in tracker.live_ids  # 40 frames lost: still kept
+    tracker.update(np.zeros((0, 4)), np.zeros(0))
+    assert tid not in tracker.live_ids
+
+
+def test_unconfirmed_track_seen_once_is_dropped():
+    tracker = ByteTracker()
+    tracker.update(np.zeros((0, 4)), np.zeros(0))
+    tracker.update(np.array([box_at(300.0)]), np.array([0.95]))  # a false positive
+    tracker.update(np.zeros((0, 4)), np.zeros(0))
+    assert tracker.tracks == []
+
+
+def test_two_people_crossing_keep_their_ids():
+    tracker = ByteTracker()
+    first: dict[int, int] = {}
+    for f in range(30):
+        a, b = 100.0 + 10 * f, 400.0 - 10 * f
+        # a is nearer (bigger, lower); while they overlap the far one is half hidden
+        boxes = np.array([box_at(a, 120, 40, 120), box_at(b, 100, 30, 90)])
+        overlap = abs(a - b) < 35
+        scores = np.array([0.9, 0.35 if overlap else 0.85])
+        outs = tracker.update(boxes, scores)
+        for o in outs:
+            if f >= 1:
+                first.setdefault(o.det_index, o.track_id)
+                assert first[o.det_index] == o.track_id
+
+
+def test_options_are_validated():
+    with pytest.raises(ValueError):
+        ByteTrackOptions(low_threshold=0.7, high_threshold=0.5)

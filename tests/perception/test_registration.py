@@ -1,0 +1,110 @@
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from navcore.perception.camera import (
+    PinholeCamera,
+    invert_transform,
+    project_world,
+    transform_points,
+)
+from navcore.perception.registration import DepthRegistrar, RegistrationOptions
+from navcore.perception.synthetic import SyntheticScene, Wall, lidar_mount, person
+from navcore.types import Pose2D
+
+CAM = PinholeCamera.from_fov(320, 240, 90.0)
+T_RL = lidar_mount(0.5)
+
+
+def body_box(p, robot: Pose2D, camera=CAM) -> np.ndarray:
+    """The projected bounding box of a person's body cylinder (no noise)."""
+    ang = np.linspace(0, 2 * math.pi, 24, endpoint=False)
+    ring = np.c_[p.position[0] + p.radius * np.cos(ang), p.position[1] + p.radius * np.sin(ang)]
+    pts = np.r_[
+        np.c_[ring, np.full(24, p.elevation)], np.c_[ring, np.full(24, p.elevation + p.height)]
+    ]
+    uv, _, _ = project_world(camera, robot.matrix4(), pts)
+    return np.array([uv[:, 0].min(), uv[:, 1].min(), uv[:, 0].max(), uv[:, 1].max()])
+
+
+def test_box_over_a_person_in_front_of_a_wall_gives_the_persons_depth():
+    robot = Pose2D(0.0, 0.0, 0.0)
+    p = person(1, 3.0, 0.0)
+    wall = Wall((3.6, -4.0), (3.6, 4.0))
+    scene = SyntheticScene((p,), (wall,))
+    pts = scene.lidar(robot, T_RL)
+    box = body_box(p, robot)
+    # a generous box (a detector's box is rarely tight): the wall shows on both sides
+    box = box + np.array([-15.0, -5.0, 15.0, 5.0])
+    reg = DepthRegistrar().register(pts, T_RL, CAM, box[None], robot.matrix4())
+    assert reg.ok[0]
+    assert np.hypot(*(reg.p_map[0, :2] - p.position)) < 0.06
+    assert reg.num_dominant[0] < reg.num_points[0]  # the wall was in the box, and lost
+    # the same box without the person: the wall (3.6 m) would be the answer
+    reg_wall = DepthRegistrar().register(
+        SyntheticScene((), (wall,)).lidar(robot, T_RL), T_RL, CAM, box[None], robot.matrix4()
+    )
+    assert reg_wall.ok[0] and reg_wall.p_map[0, 0] > 3.55
+
+
+def test_no_points_in_a_box_means_no_position():
+    robot = Pose2D(0.0, 0.0, 0.0)
+    pts = SyntheticScene((person(1, 3.0, 0.0),)).lidar(robot, T_RL)
+    # a box up in the sky (nothing there) and one over the person
+    boxes = np.array([[10.0, 0.0, 40.0, 20.0], body_box(person(1, 3.0, 0.0), robot)])
+    reg = DepthRegistrar().register(pts, T_RL, CAM, boxes, robot.matrix4())
+    assert reg.ok.tolist() == [False, True]
+    assert np.isnan(reg.p_map[0]).all() and np.isnan(reg.depth[0])
+    assert reg.num_points[0] == 0
+    empty = DepthRegistrar().register(np.zeros((0, 3)), T_RL, CAM, boxes, robot.matrix4())
+    assert not empty.ok.any()
+
+
+def test_fewer_than_three_points_means_no_position():
+    robot = Pose2D(0.0, 0.0, 0.0)
+    p_robot = np.array([[3.0, 0.0, 1.0], [3.0, 0.05, 1.1]])
+    p_lidar = transform_points(invert_transform(T_RL), p_robot)
+    box = body_box(person(1, 3.0, 0.0), robot)
+    reg = DepthRegistrar().register(p_lidar, T_RL, CAM, box[None], robot.matrix4())
+    assert reg.num_points[0] == 2 and not reg.ok[0]
+    three = np.r_[p_lidar, p_lidar[:1] + np.array([0.0, 0.02, 0.0])]
+    assert DepthRegistrar().register(three, T_RL, CAM, box[None], robot.matrix4()).ok[0]
+
+
+def test_position_goes_to_the_map_frame_with_odometry_and_keeps_height():
+    robot = Pose2D(2.0, -1.0, 0.7)
+    on_ladder = person(1, 0.0, 0.0, elevation=0.8)
+    # put the person 4 m ahead of the robot
+    xy = robot.transform_points(np.array([[4.0, 0.3]]))[0]
+    on_ladder = person(1, *xy, elevation=0.8)
+    floor = person(2, *robot.transform_points(np.array([[4.0, -1.2]]))[0])
+    scene = SyntheticScene((on_ladder, floor))
+    T_rl = lidar_mount(1.0)  # a higher LiDAR sees the raised body
+    pts = scene.lidar(robot, T_rl, rings=32, vfov_deg=(-25.0, 25.0))
+    boxes = np.array([body_box(on_ladder, robot), body_box(floor, robot)])
+    reg = DepthRegistrar().register(pts, T_rl, CAM, boxes, robot.matrix4())
+    assert reg.ok.all()
+    assert np.hypot(*(reg.p_map[0, :2] - on_ladder.position)) < 0.08
+    assert np.hypot(*(reg.p_map[1, :2] - floor.position)) < 0.08
+    assert reg.p_map[0, 2] > reg.p_map[1, 2] + 0.5  # the ladder person is higher
+
+
+def test_floor_returns_are_not_a_person():
+    robot = Pose2D(0.0, 0.0, 0.0)
+    pts = SyntheticScene(()).lidar(robot, T_RL)  # only the floor
+    box = np.array([[100.0, 120.0, 220.0, 240.0]])  # the lower image half
+    reg = DepthRegistrar().register(pts, T_RL, CAM, box, robot.matrix4())
+    assert not reg.ok[0]
+    loose = DepthRegistrar(RegistrationOptions(min_height=-1.0))
+    assert loose.register(pts, T_RL, CAM, box, robot.matrix4()).ok[0]
+
+
+def test_surface_offset_default_and_validation():
+    o = RegistrationOptions(box_shrink_x=1.0 - 1e-12)
+    assert math.isclose(o.offset, math.pi / 4 * 0.2, rel_tol=1e-4)
+    assert RegistrationOptions(surface_offset=0.0).offset == 0.0
+    with pytest.raises(ValueError):
+        RegistrationOptions(box_shrink_x=0.0)
