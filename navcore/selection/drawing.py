@@ -80,7 +80,7 @@ def project_path(
     """Visible runs of a floor path (M, 2) map frame [m] in the image: a tuple of (K, 2)
     pixel arrays, nearest run first. ``image_size`` is (width, height) of the image to
     draw on; pixels are scaled from the camera's resolution to it."""
-    p = np.asarray(points_map, dtype=np.float64).reshape(-1, 2)
+    p: FloatArray = np.asarray(points_map, dtype=np.float64).reshape(-1, 2)
     if len(p) < 2:
         return ()
     if not isinstance(camera, PinholeCamera) and densify > 0:
@@ -299,9 +299,10 @@ def depth_overlay(
     near = 1.0 - np.clip(np.where(valid, d, max_depth), 0.0, max_depth) / max_depth
     u8 = np.round(255.0 * near).astype(np.uint8)
     if u8.shape[:2] != image.shape[:2]:
-        u8 = cv2.resize(u8, (image.shape[1], image.shape[0]), interpolation=cv2.INTER_NEAREST)
+        size = (image.shape[1], image.shape[0])
+        u8 = np.asarray(cv2.resize(u8, size, interpolation=cv2.INTER_NEAREST), dtype=np.uint8)
     if colormap == "gray":
-        coloured = np.repeat(u8[:, :, None], 3, axis=2)
+        coloured: UInt8Array = np.repeat(u8[:, :, None], 3, axis=2)
     else:
         maps = {
             "jet": cv2.COLORMAP_JET,
@@ -310,10 +311,12 @@ def depth_overlay(
         }
         if colormap not in maps:
             raise ValueError(f"unknown colormap {colormap!r} (known: gray, {', '.join(maps)})")
-        coloured = cv2.cvtColor(cv2.applyColorMap(u8, maps[colormap]), cv2.COLOR_BGR2RGB)
+        coloured = np.asarray(
+            cv2.cvtColor(cv2.applyColorMap(u8, maps[colormap]), cv2.COLOR_BGR2RGB), dtype=np.uint8
+        )
     img = np.ascontiguousarray(image, dtype=np.uint8)
     if mode == "side":
         return np.hstack([img, coloured])
     if mode == "blend":
-        return cv2.addWeighted(img, 1.0 - alpha, coloured, alpha, 0.0)
+        return np.asarray(cv2.addWeighted(img, 1.0 - alpha, coloured, alpha, 0.0), dtype=np.uint8)
     raise ValueError(f"depth overlay mode must be 'side' or 'blend', not {mode!r}")

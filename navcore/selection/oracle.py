@@ -53,7 +53,7 @@ class OracleOptions:
 
 def _zone_velocities(truth: GroundTruth, moving_speed: float) -> list[FloatArray]:
     """Per zone, the (2,) velocity it moves with [m/s] (zero unless all its people move)."""
-    out = []
+    out: list[FloatArray] = []
     pos = np.array([p.position for p in truth.people]).reshape(-1, 2)
     vel = np.array([p.velocity for p in truth.people]).reshape(-1, 2)
     for zone in truth.zones:

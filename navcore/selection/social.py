@@ -119,7 +119,7 @@ class SocialSelector:
             share = np.clip((reach - _zone_depth(pts, zone.polygon)) / (2 * reach), 0.0, 1.0)
             intrusion[:, z] = np.bincount(owner, weights=share * ds, minlength=len(cands))
 
-        crowding = np.zeros(len(cands))
+        crowding: FloatArray = np.zeros(len(cands))
         min_gap = np.full(len(cands), np.inf)
         if request.people:
             pos = np.array([p.position for p in request.people], dtype=np.float64).reshape(-1, 2)
@@ -127,7 +127,7 @@ class SocialSelector:
             at = pos[None] + t[:, None, None] * vel[None]  # (N, P, 2) where they will be
             gap = np.linalg.norm(at - xy[:, None], axis=-1) - o.half_width - o.person_radius
             ramp = np.clip(1.0 - gap / o.personal_space, 0.0, 1.0) ** 2
-            crowding = np.bincount(owner, weights=ramp.sum(axis=1) * ds, minlength=len(cands))
+            crowding = np.bincount(owner, ramp.sum(axis=1) * ds, len(cands)).astype(np.float64)
             nearest = gap.min(axis=1)
             np.minimum.at(min_gap, owner, nearest)
 

@@ -17,6 +17,7 @@ from dataclasses import dataclass, fields
 from typing import Any, TypeVar
 
 import cv2
+import numpy as np
 
 from navcore.errors import SelectorUnavailable
 from navcore.selection.base import SELECTORS, make_selection
@@ -83,7 +84,7 @@ class VLMSelector:
         w = self.options.image_width
         if w > 0 and image.shape[1] != w:
             h = max(1, round(image.shape[0] * w / image.shape[1]))
-            image = cv2.resize(image, (w, h), interpolation=cv2.INTER_AREA)
+            image = np.asarray(cv2.resize(image, (w, h), interpolation=cv2.INTER_AREA), np.uint8)
         return image
 
     async def ask(self, request: SelectionRequest) -> ParsedAnswer:
