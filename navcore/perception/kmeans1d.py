@@ -38,33 +38,39 @@ class KMeans1D:
 
 
 def _lloyd(
-    v: FloatArray, csum: FloatArray, csq: FloatArray, centers: FloatArray, max_iter: int, tol: float
-) -> tuple[FloatArray, IntArray, float, int]:
-    """Lloyd iterations on sorted ``v``; returns centres, run edges, SSE and iterations."""
-    n = len(v)
+    v: FloatArray, csum: FloatArray, csq: FloatArray, centers: list[float], max_iter: int
+) -> tuple[list[float], list[int], float, int]:
+    """Lloyd iterations on sorted ``v`` until the assignment stops changing.
+
+    Returns centres, run edges (k + 1), the within-cluster sum of squares and the number
+    of iterations. Scalar Python on the k centres: for k = 3 this beats array calls.
+    """
+    n, k = len(v), len(centers)
+    edges: list[int] = []
     it = 0
     for it in range(1, max_iter + 1):  # noqa: B007 - the count is returned
-        bounds = (centers[:-1] + centers[1:]) / 2.0
-        edges = np.concatenate([[0], np.searchsorted(v, bounds, side="left"), [n]])
-        counts = np.diff(edges)
-        sums = csum[edges[1:]] - csum[edges[:-1]]
-        new = np.where(counts > 0, sums / np.maximum(counts, 1), centers)
-        # Lloyd keeps 1-D centres ordered; an empty cluster keeps its old centre.
-        new = np.maximum.accumulate(new)
-        done = np.max(np.abs(new - centers)) <= tol
-        centers = new
-        if done:
+        bounds = [(centers[i] + centers[i + 1]) / 2.0 for i in range(k - 1)]
+        new_edges = [0, *v.searchsorted(bounds, side="left").tolist(), n]
+        if new_edges == edges:
             break
-    bounds = (centers[:-1] + centers[1:]) / 2.0
-    edges = np.concatenate([[0], np.searchsorted(v, bounds, side="left"), [n]])
-    counts = np.diff(edges)
-    sums = csum[edges[1:]] - csum[edges[:-1]]
-    sq = csq[edges[1:]] - csq[edges[:-1]]
-    sse = float(np.sum(sq - sums * sums / np.maximum(counts, 1)))
+        edges = new_edges
+        new = []
+        for i in range(k):
+            a, b = edges[i], edges[i + 1]
+            new.append(float(csum[b] - csum[a]) / (b - a) if b > a else centers[i])
+        for i in range(1, k):  # Lloyd keeps 1-D centres ordered; guard against rounding
+            new[i] = max(new[i], new[i - 1])
+        centers = new
+    sse = 0.0
+    for i in range(k):
+        a, b = edges[i], edges[i + 1]
+        if b > a:
+            s1 = float(csum[b] - csum[a])
+            sse += float(csq[b] - csq[a]) - s1 * s1 / (b - a)
     return centers, edges, sse, it
 
 
-def kmeans_1d(x: FloatArray, k: int = 3, *, max_iter: int = 50, tol: float = 1e-9) -> KMeans1D:
+def kmeans_1d(x: FloatArray, k: int = 3, *, max_iter: int = 100) -> KMeans1D:
     """Cluster (n,) values into ``min(k, n)`` groups. Raises ValueError on empty input.
 
     Lloyd runs twice, from the (i + 0.5) / k quantiles and from the split at the k - 1
@@ -80,18 +86,18 @@ def kmeans_1d(x: FloatArray, k: int = 3, *, max_iter: int = 50, tol: float = 1e-
     k = max(1, min(int(k), n))
     csum = np.concatenate([[0.0], np.cumsum(v)])
     csq = np.concatenate([[0.0], np.cumsum(v * v)])
-    inits = [v[((np.arange(k) + 0.5) / k * n).astype(np.int64)]]
+    inits = [v[((np.arange(k) + 0.5) / k * n).astype(np.int64)].tolist()]
     if k > 1:
         cuts = np.sort(np.argsort(-np.diff(v), kind="stable")[: k - 1] + 1)
         edges = np.concatenate([[0], cuts, [n]])
-        inits.append((csum[edges[1:]] - csum[edges[:-1]]) / np.diff(edges))
-    best = min((_lloyd(v, csum, csq, c, max_iter, tol) for c in inits), key=lambda r: r[2])
-    centers, edges, _, it = best
+        inits.append(((csum[edges[1:]] - csum[edges[:-1]]) / np.diff(edges)).tolist())
+    best = min((_lloyd(v, csum, csq, c, max_iter) for c in inits), key=lambda r: r[2])
+    centers = np.asarray(best[0])
     return KMeans1D(
         centers=centers,
-        counts=np.diff(edges).astype(np.int64),
+        counts=np.diff(best[1]).astype(np.int64),
         bounds=(centers[:-1] + centers[1:]) / 2.0,
-        iterations=it,
+        iterations=best[3],
     )
 
 
