@@ -1,0 +1,1 @@
+"""Server core: settings, security helpers and the database engine."""

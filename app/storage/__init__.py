@@ -1,0 +1,1 @@
+"""Persistence: the records the nav service emits, the batching writer, images, exports."""

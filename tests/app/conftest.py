@@ -1,0 +1,125 @@
+"""Server test fixtures: settings on a throw-away data dir, the app with its lifespan,
+a TestClient from loopback, the operator token, and a private PostgreSQL cluster."""
+
+from __future__ import annotations
+
+import time
+import warnings
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+warnings.filterwarnings("ignore", message=".*httpx.*starlette.testclient.*")
+
+from starlette.testclient import TestClient  # noqa: E402
+
+from app.core.config import Settings  # noqa: E402
+from app.main import create_app  # noqa: E402
+from tests.app import pg  # noqa: E402
+from tests.app.fakes import FakeFactory  # noqa: E402
+
+TOKEN = "test-operator-token-0123456789abcdef"
+AUTH = {"Authorization": f"Bearer {TOKEN}"}
+LOOPBACK = ("127.0.0.1", 50000)
+
+
+def wait_for(predicate: Callable[[], Any], timeout: float = 10.0, step: float = 0.02) -> Any:
+    """Poll until ``predicate()`` is truthy; returns its value (fails the test on timeout)."""
+    deadline = time.monotonic() + timeout
+    while True:
+        value = predicate()
+        if value:
+            return value
+        if time.monotonic() > deadline:
+            pytest.fail(f"condition not met within {timeout} s")
+        time.sleep(step)
+
+
+@pytest.fixture(scope="session")
+def pg_cluster() -> Iterator[pg.PgCluster]:
+    reason = pg.skip_reason()
+    if reason:
+        pytest.skip(reason)
+    cluster = pg.PgCluster()
+    try:
+        yield cluster
+    finally:
+        cluster.destroy()
+
+
+@pytest.fixture(params=["sqlite", pytest.param("postgres", marks=pytest.mark.postgres)])
+def database_url(request: pytest.FixtureRequest) -> str | None:
+    """None (SQLite in the data dir) or a fresh PostgreSQL database."""
+    if request.param == "sqlite":
+        return None
+    cluster: pg.PgCluster = request.getfixturevalue("pg_cluster")
+    return cluster.create_db()
+
+
+@pytest.fixture
+def nav_factory() -> Any:
+    return FakeFactory()
+
+
+@pytest.fixture
+def make_settings(tmp_path: Path) -> Callable[..., Settings]:
+    def make(**overrides: Any) -> Settings:
+        values: dict[str, Any] = {
+            "DATA_DIR": tmp_path / "data",
+            "OPERATOR_TOKEN": TOKEN,
+            "SPEED": 10.0,
+            "WRITER_INTERVAL": 0.05,
+            "WRITER_RETRY": 0.1,
+            "COMMAND_TIMEOUT": 20.0,
+        }
+        values.update(overrides)
+        return Settings(**values)
+
+    return make
+
+
+@pytest.fixture
+def settings(make_settings: Callable[..., Settings]) -> Settings:
+    return make_settings()
+
+
+@pytest.fixture
+def app(settings: Settings, nav_factory: Any) -> Any:
+    return create_app(settings, factory=nav_factory, web_dir=None)
+
+
+@pytest.fixture
+def client(app: Any) -> Iterator[TestClient]:
+    with TestClient(app, client=LOOPBACK) as c:
+        yield c
+
+
+def service_of(client: TestClient) -> Any:
+    return client.app.state.service  # type: ignore[attr-defined]
+
+
+def flush(client: TestClient) -> None:
+    """Wait until the writer has written everything queued so far."""
+    assert client.app.state.writer.wait_idle(10.0)  # type: ignore[attr-defined]
+
+
+def occupied_point(service: Any) -> tuple[float, float]:
+    """A point of the map inside an obstacle (searched on a grid of the map's bounds)."""
+    sim = service.backend.sim
+    x0, x1, y0, y1 = (float(v) for v in sim.bounds)
+    for x in [x0 + (x1 - x0) * i / 60 for i in range(1, 60)]:
+        for y in [y0 + (y1 - y0) * j / 60 for j in range(1, 60)]:
+            if not sim.is_free((x, y), 0.0):
+                return (round(x, 3), round(y, 3))
+    pytest.fail("the scenario has no obstacle to aim at")
+
+
+def free_point(service: Any) -> tuple[float, float]:
+    """A free point of the map a few metres ahead of the robot."""
+    sim = service.backend.sim
+    for x, y in [(4.0, 0.0), (3.0, 1.0), (3.0, -1.0), (2.0, 0.0), (5.0, 0.5)]:
+        if sim.is_free((x, y), 0.6):
+            return (x, y)
+    pytest.fail("no free goal found near the start")
