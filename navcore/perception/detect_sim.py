@@ -104,7 +104,8 @@ class SimDetector:
         o = self.options
         projected = []
         for person in people:
-            c = apply(T_camera_map, np.array([[*person.position, person.elevation + 0.5]]))[0]
+            chest = person.elevation + 0.55 * person.height
+            c = apply(T_camera_map, np.array([[*person.position, chest]]))[0]
             if c[2] > o.max_range:
                 continue
             ring = np.stack(

@@ -62,7 +62,7 @@ class SyntheticScene:
             disc = b * b - 4 * a * cc[None, :]
             with np.errstate(invalid="ignore", divide="ignore"):
                 t = (-b - np.sqrt(disc)) / (2 * a)
-            z = o[2] + t * d[:, 2:3]
+                z = o[2] + t * d[:, 2:3]
             hit = (disc >= 0) & (t > 1e-6) & (z >= z0) & (z <= z1) & (a > 1e-12)
             best = np.minimum(best, np.where(hit, t, np.inf).min(axis=1))
         for w in self.walls:
@@ -73,7 +73,7 @@ class SyntheticScene:
             with np.errstate(invalid="ignore", divide="ignore"):
                 t = (q[0] * e[1] - q[1] * e[0]) / den
                 s = (q[0] * d[:, 1] - q[1] * d[:, 0]) / den
-            z = o[2] + t * d[:, 2]
+                z = o[2] + t * d[:, 2]
             hit = (np.abs(den) > 1e-12) & (t > 1e-6) & (s >= 0) & (s <= 1) & (z >= 0)
             hit &= z <= w.height
             best = np.minimum(best, np.where(hit, t, np.inf))
