@@ -62,10 +62,20 @@ def invert_transform(T_a_b: FloatArray) -> FloatArray:
 
 
 class CameraModel(Protocol):
-    width: int
-    height: int
-    T_robot_camera: FloatArray
-    min_depth: float
+    # Read-only members, so that the frozen camera dataclasses satisfy the protocol.
+    @property
+    def width(self) -> int: ...
+
+    @property
+    def height(self) -> int: ...
+
+    @property
+    def T_robot_camera(self) -> FloatArray:
+        """(4, 4) camera pose on the robot"""
+        ...
+
+    @property
+    def min_depth(self) -> float: ...
 
     @property
     def K(self) -> FloatArray: ...

@@ -24,12 +24,19 @@ import numpy as np
 
 from navcore.errors import ConfigError
 from navcore.perception.base import DETECTORS, PERCEPTION, Detector
-from navcore.perception.bytetrack import ByteTracker, ByteTrackOptions
+from navcore.perception.bytetrack import ByteTracker, ByteTrackOptions, TrackOutput
 from navcore.perception.camera import CameraModel, optical_axis_yaw, project_world
 from navcore.perception.registration import DepthRegistrar, RegistrationOptions
 from navcore.perception.states import HumanStateBuilder, StateOptions
 from navcore.registry import make_options
-from navcore.types import FloatArray, HumanState, SensorFrame, TruePerson, wrap_angle
+from navcore.types import (
+    FloatArray,
+    HumanState,
+    PersonDetection,
+    SensorFrame,
+    TruePerson,
+    wrap_angle,
+)
 
 
 @dataclass(frozen=True)
@@ -74,14 +81,17 @@ class SensorsEstimator:
             make_options(StateOptions, o.states, where="perception.sensors.states")
         )
         self._confirmed: set[int] = set()
-        self.last_detections: list = []
+        self.last_detections: list[PersonDetection] = []
         """the detections of the latest camera frame (for display)"""
+        self.last_tracks: list[TrackOutput] = []
+        """the tracks matched in the latest camera frame, with their boxes (for display)"""
 
     def reset(self) -> None:
         self.tracker.reset()
         self.builder.reset()
         self._confirmed.clear()
         self.last_detections = []
+        self.last_tracks = []
         reset = getattr(self.detector, "reset", None)
         if callable(reset):
             reset()
@@ -97,6 +107,7 @@ class SensorsEstimator:
         boxes = np.array([d.box for d in dets], dtype=np.float64).reshape(-1, 4)
         scores = np.array([d.score for d in dets], dtype=np.float64)
         matched = self.tracker.update(boxes, scores)
+        self.last_tracks = matched
         live = self.tracker.live_ids
         self._confirmed = {t.track_id for t in self.tracker.tracks if t.activated} & live
         self.builder.forget(live)
