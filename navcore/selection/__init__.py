@@ -16,6 +16,7 @@ from navcore.selection.drawing import (
     draw_candidates,
     layout_candidates,
     project_path,
+    project_paths,
 )
 from navcore.selection.encoding import (
     decode_data_url,
@@ -73,6 +74,7 @@ __all__ = [
     "parse_answer",
     "people_in_view",
     "project_path",
+    "project_paths",
     "render_prompt",
     "shortest_index",
     "skip_selection",

@@ -80,11 +80,31 @@ def project_path(
     """Visible runs of a floor path (M, 2) map frame [m] in the image: a tuple of (K, 2)
     pixel arrays, nearest run first. ``image_size`` is (width, height) of the image to
     draw on; pixels are scaled from the camera's resolution to it."""
-    p: FloatArray = np.asarray(points_map, dtype=np.float64).reshape(-1, 2)
-    if len(p) < 2:
-        return ()
-    if not isinstance(camera, PinholeCamera) and densify > 0:
-        p = resample_polyline(p, densify)
+    return project_paths([points_map], camera, T_map_robot, image_size=image_size, densify=densify)[
+        0
+    ]
+
+
+def project_paths(
+    paths: Sequence[FloatArray],
+    camera: CameraModel,
+    T_map_robot: FloatArray,
+    *,
+    image_size: tuple[int, int] | None = None,
+    densify: float = 0.05,
+) -> list[tuple[FloatArray, ...]]:
+    """``project_path`` for several paths at once (one vectorised pass)."""
+    polylines = []
+    for path in paths:
+        p: FloatArray = np.asarray(path, dtype=np.float64).reshape(-1, 2)
+        if not isinstance(camera, PinholeCamera) and densify > 0 and len(p) > 1:
+            p = resample_polyline(p, densify)
+        polylines.append(p)
+    result: list[tuple[FloatArray, ...]] = [() for _ in polylines]
+    if sum(len(p) for p in polylines) < 2:
+        return result
+    owner = np.repeat(np.arange(len(polylines)), [len(p) for p in polylines])
+    p = np.vstack(polylines)
     width, height = image_size or (camera.width, camera.height)
     sx, sy = width / camera.width, height / camera.height
     T_camera_map = invert_transform(
@@ -96,7 +116,7 @@ def project_path(
     near = camera.min_depth + 1e-3
     a, b = pc[:-1], pc[1:]
     za, zb = a[:, 2], b[:, 2]
-    keep = (za > near) | (zb > near)
+    keep = ((za > near) | (zb > near)) & (owner[:-1] == owner[1:])
     with np.errstate(divide="ignore", invalid="ignore"):
         t_near = np.clip((near - za) / (zb - za), 0.0, 1.0)
     start_cut = za <= near
@@ -107,10 +127,10 @@ def project_path(
     seg_id = np.flatnonzero(keep)
     start_cut, end_cut = start_cut[keep], end_cut[keep]
     if len(seg_id) == 0:
-        return ()
-    ua, _ = camera.project(a2)
-    ub, _ = camera.project(b2)
-    ua, ub = ua * (sx, sy), ub * (sx, sy)
+        return result
+    uv, _ = camera.project(np.vstack([a2, b2]))
+    uv = uv * (sx, sy)
+    ua, ub = uv[: len(a2)], uv[len(a2) :]
     finite = np.isfinite(ua).all(axis=1) & np.isfinite(ub).all(axis=1)
 
     # Image rectangle: Liang-Barsky on every segment at once.
@@ -134,7 +154,7 @@ def project_path(
             t1 = np.where(~parallel & (pk > 0), np.minimum(t1, r), t1)
     inside &= t0 <= t1
     if not inside.any():
-        return ()
+        return result
     s = ua + t0[:, None] * d
     e = ua + t1[:, None] * d
     start_cut = start_cut | (t0 > 1e-9)
@@ -146,9 +166,10 @@ def project_path(
     brk[1:] = (seg_id[1:] != seg_id[:-1] + 1) | start_cut[1:] | end_cut[:-1]
     starts = np.flatnonzero(brk)
     stops = np.append(starts[1:], len(idx))
-    return tuple(
-        np.vstack([s[i0 : i0 + 1], e[i0:i1]]) for i0, i1 in zip(starts, stops, strict=True)
-    )
+    runs: list[list[FloatArray]] = [[] for _ in polylines]
+    for i0, i1 in zip(starts, stops, strict=True):
+        runs[owner[seg_id[i0]]].append(np.vstack([s[i0 : i0 + 1], e[i0:i1]]))
+    return [tuple(r) for r in runs]
 
 
 def _along(runs: Sequence[FloatArray], step: float) -> FloatArray:
@@ -160,9 +181,13 @@ def _along(runs: Sequence[FloatArray], step: float) -> FloatArray:
 def _place_labels(
     overlays: list[tuple[int, tuple[FloatArray, ...]]], radius: int, width: int, height: int
 ) -> list[FloatArray | None]:
-    """Label centres, each near its run's far end, clear of earlier labels and other curves."""
-    step = max(radius / 2.0, 1.0)
-    samples = [_along(runs, step) for _, runs in overlays]
+    """Label centres, each near its run's far end, clear of earlier labels and other curves.
+
+    Spots are tried every ``radius`` pixels from the far end back toward the robot; the
+    first one at least a label's width from the labels already placed and two radii from
+    every other curve wins, else the first one clear of the labels.
+    """
+    samples = [_along(runs, max(radius / 2.0, 1.0)) for _, runs in overlays]
     lo = np.array([radius + 1.0, radius + 1.0])
     hi = np.array([width - radius - 2.0, height - radius - 2.0])
     placed: list[FloatArray] = []
@@ -171,37 +196,31 @@ def _place_labels(
         if len(pts) == 0:
             centres.append(None)
             continue
-        candidates = np.clip(pts[::-1], lo, hi)  # far end first
+        spots = np.clip(pts[::-2], lo, hi)  # far end first, every radius px
+        if placed:
+            dl = _min_sq_dist(spots, np.array(placed))
+        else:
+            dl = np.full(len(spots), np.inf)
+        free = dl >= (2 * radius + 2) ** 2
         others = [q for j, q in enumerate(samples) if j != k and len(q)]
-        other_pts = np.vstack(others) if others else np.zeros((0, 2))
-        best: FloatArray | None = None
-        fallback: FloatArray | None = None
-        for c0 in range(0, len(candidates), 32):
-            chunk = candidates[c0 : c0 + 32]
-            if placed:
-                dl = np.linalg.norm(chunk[:, None, :] - np.array(placed)[None], axis=-1).min(1)
-            else:
-                dl = np.full(len(chunk), np.inf)
-            free = dl >= 2 * radius + 2
-            if len(other_pts):
-                dc = np.linalg.norm(chunk[:, None, :] - other_pts[None], axis=-1).min(1)
-                clear = dc >= 2.0 * radius
-            else:
-                clear = np.ones(len(chunk), dtype=bool)
-            good = np.flatnonzero(free & clear)
-            if len(good):
-                best = chunk[good[0]]
-                break
-            if fallback is None and free.any():
-                fallback = chunk[np.flatnonzero(free)[0]]
-        if best is None:
-            best = fallback
-        if best is None:  # crowded everywhere: the spot furthest from the other labels
-            dl = np.linalg.norm(candidates[:, None, :] - np.array(placed)[None], axis=-1).min(1)
-            best = candidates[int(np.argmax(dl))]
+        if others:
+            clear = _min_sq_dist(spots, np.vstack(others)) >= (2.0 * radius) ** 2
+        else:
+            clear = np.ones(len(spots), dtype=bool)
+        good = np.flatnonzero(free & clear)
+        if len(good) == 0:
+            good = np.flatnonzero(free)
+        # crowded everywhere: the spot furthest from the other labels
+        best = spots[good[0]] if len(good) else spots[int(np.argmax(dl))]
         placed.append(best)
         centres.append(best)
     return centres
+
+
+def _min_sq_dist(a: FloatArray, b: FloatArray) -> FloatArray:
+    """(N,) squared distance from each of (N, 2) points to the nearest of (M, 2) points."""
+    d = a[:, None, :] - b[None, :, :]
+    return np.min(d[..., 0] ** 2 + d[..., 1] ** 2, axis=1)
 
 
 def layout_candidates(
@@ -216,13 +235,14 @@ def layout_candidates(
     opts = options or DrawOptions()
     width, height = image_size or (camera.width, camera.height)
     radius = _scaled(opts.label_radius, height, width, 32.0, 8)
-    projected = []
-    for c in candidates:
-        pts = c.points if opts.max_length <= 0 else truncate_polyline(c.points, opts.max_length)
-        runs = project_path(
-            pts, camera, T_map_robot, image_size=(width, height), densify=opts.densify
-        )
-        projected.append((c.index, runs))
+    paths = [
+        c.points if opts.max_length <= 0 else truncate_polyline(c.points, opts.max_length)
+        for c in candidates
+    ]
+    all_runs = project_paths(
+        paths, camera, T_map_robot, image_size=(width, height), densify=opts.densify
+    )
+    projected = [(c.index, runs) for c, runs in zip(candidates, all_runs, strict=True)]
     centres = _place_labels(projected, radius, width, height)
     return tuple(
         CandidateOverlay(index=i, runs=runs, label_center=centre)

@@ -10,6 +10,7 @@ zone is integrated along the path. The cost of a candidate is
 
     zone_weight * sum_zones weight * (metres of swept footprint inside the zone)
   + personal_weight * sum_people (metres driven within ``personal_space``, squared ramp)
+  + contact_weight * metres driven with the footprint's side touching a person's body
   + length_weight * (length - shortest length)
   - stickiness   (for the candidate that continues the last selection)
 
@@ -23,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from navcore.errors import SelectorUnavailable
-from navcore.geometry import SPOT_WIDTH, point_segment_distance, points_in_polygon, polygon_edges
+from navcore.geometry import SPOT_WIDTH, point_segment_distance, polygon_edges
 from navcore.selection.base import SELECTORS, make_selection
 from navcore.selection.situations import InferredZone, SituationOptions, infer_zones
 from navcore.selection.sweep import sample_path
@@ -49,6 +50,8 @@ class SocialOptions(SituationOptions):
     person_radius: float = 0.2
     personal_weight: float = 2.0
     """cost per metre driven touching a person's personal space"""
+    contact_weight: float = 30.0
+    """cost per metre driven with the footprint's side on a person's body"""
     length_weight: float = 1.0
     """cost per metre of extra length"""
     stickiness: float = 0.3
@@ -66,6 +69,8 @@ class SocialScores:
     """(C, Z) metres of each candidate's swept footprint inside each zone [m]"""
     crowding: FloatArray
     """(C,) weighted metres within personal space [m]"""
+    contact: FloatArray
+    """(C,) metres driven touching someone [m]"""
     min_gap: FloatArray
     """(C,) smallest gap from the footprint's side to a person's body [m] (inf: nobody)"""
     lengths: FloatArray
@@ -81,10 +86,29 @@ def _paths(labels: list[int]) -> str:
     return "paths " + ", ".join(map(str, labels[:-1])) + f" and {labels[-1]}"
 
 
-def _zone_depth(points: FloatArray, polygon: FloatArray) -> FloatArray:
-    """(N,) signed distance of points to a polygon's boundary, negative inside [m]."""
-    d = point_segment_distance(points, polygon_edges(polygon)).min(axis=1)
-    return np.where(points_in_polygon(points, polygon), -d, d)
+def _zone_depths(points: FloatArray, polygons: list[FloatArray]) -> FloatArray:
+    """(N, Z) signed distance of points to each polygon's boundary, negative inside [m].
+
+    All polygons' edges in one pass: distances to every edge, then the minimum and the
+    even-odd crossing count per polygon (``reduceat`` over its run of edges).
+    """
+    if not polygons:
+        return np.zeros((len(points), 0))
+    edges = np.vstack([polygon_edges(poly) for poly in polygons])  # (E, 2, 2)
+    first = np.cumsum([0] + [len(poly) for poly in polygons[:-1]])
+    a, b = edges[:, 0], edges[:, 1]
+    ab = b - a
+    px, py = points[:, 0:1], points[:, 1:2]
+    ax, ay, abx, aby = a[:, 0], a[:, 1], ab[:, 0], ab[:, 1]
+    t = np.clip(((px - ax) * abx + (py - ay) * aby) / np.maximum(abx**2 + aby**2, 1e-18), 0, 1)
+    dist2 = (px - ax - t * abx) ** 2 + (py - ay - t * aby) ** 2
+    crosses = (ay > py) != (b[:, 1] > py)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x_at = ax + (py - ay) * abx / aby
+    hits = (crosses & (px < x_at)).astype(np.int32)
+    d = np.sqrt(np.minimum.reduceat(dist2, first, axis=1))
+    inside = np.add.reduceat(hits, first, axis=1) % 2 == 1
+    return np.where(inside, -d, d)
 
 
 @SELECTORS.register("social", options=SocialOptions)
@@ -108,18 +132,21 @@ class SocialSelector:
         owner = np.repeat(np.arange(len(cands)), counts)
         reach = o.half_width + o.margin
 
+        # Signed depth of every sample in every zone; a moving zone is met where it will be
+        # (the static zone seen from xy - v t).
+        depth = np.empty((len(xy), len(zones)))
+        moving = [z for z, zone in enumerate(zones) if np.any(zone.velocity != 0.0)]
+        static = [z for z in range(len(zones)) if z not in moving]
+        depth[:, static] = _zone_depths(xy, [zones[z].polygon for z in static])
+        for z in moving:
+            pts = xy - t[:, None] * zones[z].velocity
+            depth[:, z] = _zone_depths(pts, [zones[z].polygon])[:, 0]
+        share = np.clip((reach - depth) / (2 * reach), 0.0, 1.0)
         intrusion = np.zeros((len(cands), len(zones)))
-        lo, hi = xy.min(axis=0) - reach, xy.max(axis=0) + reach
-        for z, zone in enumerate(zones):
-            moving = bool(np.any(zone.velocity != 0.0))
-            pts = xy - t[:, None] * zone.velocity if moving else xy
-            box_lo, box_hi = zone.polygon.min(axis=0), zone.polygon.max(axis=0)
-            if not moving and (np.any(box_hi < lo) or np.any(box_lo > hi)):
-                continue
-            share = np.clip((reach - _zone_depth(pts, zone.polygon)) / (2 * reach), 0.0, 1.0)
-            intrusion[:, z] = np.bincount(owner, weights=share * ds, minlength=len(cands))
+        np.add.at(intrusion, owner, share * ds[:, None])
 
         crowding: FloatArray = np.zeros(len(cands))
+        contact: FloatArray = np.zeros(len(cands))
         min_gap = np.full(len(cands), np.inf)
         if request.people:
             pos = np.array([p.position for p in request.people], dtype=np.float64).reshape(-1, 2)
@@ -128,6 +155,8 @@ class SocialSelector:
             gap = np.linalg.norm(at - xy[:, None], axis=-1) - o.half_width - o.person_radius
             ramp = np.clip(1.0 - gap / o.personal_space, 0.0, 1.0) ** 2
             crowding = np.bincount(owner, ramp.sum(axis=1) * ds, len(cands)).astype(np.float64)
+            touching = (gap < 0.0).any(axis=1) * ds
+            contact = np.bincount(owner, touching, len(cands)).astype(np.float64)
             nearest = gap.min(axis=1)
             np.minimum.at(min_gap, owner, nearest)
 
@@ -136,13 +165,16 @@ class SocialSelector:
         total = (
             o.zone_weight * (intrusion @ weights if len(zones) else 0.0)
             + o.personal_weight * crowding
+            + o.contact_weight * contact
             + o.length_weight * (lengths - lengths.min())
         )
         if request.recent and o.stickiness > 0:
             k = self._continuing(request, samples)
             if k is not None:
                 total[k] -= o.stickiness
-        return SocialScores(zones, intrusion, crowding, min_gap, lengths, np.asarray(total))
+        return SocialScores(
+            zones, intrusion, crowding, contact, min_gap, lengths, np.asarray(total)
+        )
 
     @staticmethod
     def _continuing(request: SelectionRequest, samples: list) -> int | None:
@@ -190,15 +222,31 @@ class SocialSelector:
         extra = sc.lengths[k] - sc.lengths.min()
         longer = f", only {extra:.1f} m longer than the shortest" if extra > 0.1 else ""
         if not sc.zones and not np.isfinite(sc.min_gap).any():
-            return f"Path {k + 1} is the shortest and nobody is near it."
+            if extra <= 0.1:
+                return f"Path {k + 1} is the shortest and nobody is near it."
+            return f"Path {k + 1} continues the current path and nobody is near it."
         gap = sc.min_gap[k]
-        clear = (
-            f" and stays {max(gap, 0.0):.1f} m from the nearest person" if np.isfinite(gap) else ""
-        )
+        if not np.isfinite(gap):
+            clear = ""
+        elif gap >= 0.3:
+            clear = f" and stays {gap:.1f} m from the nearest person"
+        else:
+            clear = f", although it passes {max(gap, 0.0):.1f} m from a person"
+
         if not mine:
+            if len(avoided) > 2:  # keep it one readable sentence
+                crossing = sorted({i for a in avoided for i in by[a]})
+                return (
+                    f"Path {k + 1} keeps out of {avoided[0]}, {avoided[1]} and "
+                    f"{len(avoided) - 2} more social situation{'s' if len(avoided) > 3 else ''}"
+                    f"{clear}{longer}, while {_paths(crossing)} would enter at least one."
+                )
             if avoided:
                 others = "; ".join(f"{_paths(by[a])} would cross {a}" for a in avoided)
-                return f"Path {k + 1} keeps out of {' and '.join(avoided)}{clear}{longer}, while {others}."
+                return (
+                    f"Path {k + 1} keeps out of {' and '.join(avoided)}{clear}{longer}, "
+                    f"while {others}."
+                )
             return f"Path {k + 1} keeps out of every social zone{clear}{longer}."
         return (
             f"Every path disturbs someone; path {k + 1} intrudes least, only brushing "

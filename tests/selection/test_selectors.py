@@ -226,3 +226,27 @@ def test_oracle_propagates_a_zone_that_moves_with_its_people() -> None:
     # there (7.5 s at 0.8 m/s).
     leaving = OracleSelector().select(request(cands, truth=truth_with_zone(zone, walkers(-1.0))))
     assert leaving.index == 1
+
+
+def test_batched_zone_depths_match_the_geometry_helpers() -> None:
+    from navcore.geometry import (
+        point_polygon_distance,
+        point_segment_distance,
+        points_in_polygon,
+        polygon_edges,
+    )
+    from navcore.selection.social import _zone_depths
+
+    rng = np.random.default_rng(7)
+    polys = [
+        rectangle_polygon(*rng.uniform(-3, 3, 2), *rng.uniform(0.3, 3, 2), rng.uniform(-3, 3))
+        for _ in range(5)
+    ]
+    polys.append(np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [1.0, 0.5], [0.0, 2.0]]))  # concave
+    pts = rng.uniform(-5, 5, (400, 2))
+    got = _zone_depths(pts, polys)
+    for z, poly in enumerate(polys):
+        boundary = point_segment_distance(pts, polygon_edges(poly)).min(axis=1)
+        inside = points_in_polygon(pts, poly)
+        assert np.allclose(got[:, z], np.where(inside, -boundary, boundary))
+        assert np.allclose(np.maximum(got[:, z], 0), point_polygon_distance(pts, poly))
