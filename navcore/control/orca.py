@@ -99,7 +99,7 @@ def agent_lines(
     return point, direction
 
 
-def _away_from(rx: float, ry: float, edge_dir: FloatArray) -> Line:
+def _away_from(rx: float, ry: float, edge_dir: Sequence[float]) -> Line:
     """Line through v = 0 forbidding motion towards a vertex at (rx, ry) that the agent
     already touches; at the vertex itself (rx = ry = 0) the edge's own line is used."""
     n = math.hypot(rx, ry)
@@ -124,8 +124,12 @@ def obstacle_lines(
     vx, vy = float(velocity[0]), float(velocity[1])
     r = float(radius)
     r_sq = r * r
-    pts, nxt, prv = obstacles.points, obstacles.next, obstacles.prev
-    dirs, convex = obstacles.direction, obstacles.convex
+    # plain lists: scalar access to numpy arrays would dominate this loop
+    pts: list[list[float]] = obstacles.points.tolist()
+    nxt: list[int] = obstacles.next.tolist()
+    prv: list[int] = obstacles.prev.tolist()
+    dirs: list[list[float]] = obstacles.direction.tolist()
+    convex: list[bool] = obstacles.convex.tolist()
 
     def cut(px: float, py: float, dx: float, dy: float) -> Line:
         # line along (dx, dy) through the cut-off point offset by r / tau to its left
@@ -133,9 +137,9 @@ def obstacle_lines(
 
     for e in edges:
         i1 = int(e)
-        i2 = int(nxt[i1])
-        r1x, r1y = pts[i1, 0] - ox, pts[i1, 1] - oy
-        r2x, r2y = pts[i2, 0] - ox, pts[i2, 1] - oy
+        i2 = nxt[i1]
+        r1x, r1y = pts[i1][0] - ox, pts[i1][1] - oy
+        r2x, r2y = pts[i2][0] - ox, pts[i2][1] - oy
 
         covered = False
         for qx, qy, dx, dy in lines:
@@ -148,7 +152,7 @@ def obstacle_lines(
             continue
 
         d1, d2 = r1x * r1x + r1y * r1y, r2x * r2x + r2y * r2y
-        obx, oby = pts[i2, 0] - pts[i1, 0], pts[i2, 1] - pts[i1, 1]
+        obx, oby = pts[i2][0] - pts[i1][0], pts[i2][1] - pts[i1][1]
         s = (-r1x * obx - r1y * oby) / (obx * obx + oby * oby)
         lx, ly = -r1x - s * obx, -r1y - s * oby
         d_line = lx * lx + ly * ly
@@ -158,11 +162,11 @@ def obstacle_lines(
                 lines.append(_away_from(r1x, r1y, dirs[i1]))
             continue
         if s > 1.0 and d2 <= r_sq:  # touching the right vertex
-            if convex[i2] and r2x * dirs[i2, 1] - r2y * dirs[i2, 0] >= 0.0:
+            if convex[i2] and r2x * dirs[i2][1] - r2y * dirs[i2][0] >= 0.0:
                 lines.append(_away_from(r2x, r2y, dirs[i2]))
             continue
         if 0.0 <= s <= 1.0 and d_line <= r_sq:  # touching the edge itself
-            lines.append((0.0, 0.0, -float(dirs[i1, 0]), -float(dirs[i1, 1])))
+            lines.append((0.0, 0.0, -dirs[i1][0], -dirs[i1][1]))
             continue
 
         # Legs of the (truncated) velocity obstacle; seen obliquely, both from one vertex.
@@ -185,26 +189,26 @@ def obstacle_lines(
                 leg = math.sqrt(d1 - r_sq)
                 left = ((r1x * leg - r1y * r) / d1, (r1x * r + r1y * leg) / d1)
             else:  # non-convex left vertex: the left leg extends the cut-off line
-                left = (-float(dirs[i1, 0]), -float(dirs[i1, 1]))
+                left = (-dirs[i1][0], -dirs[i1][1])
             if convex[i2]:
                 leg = math.sqrt(d2 - r_sq)
                 right = ((r2x * leg + r2y * r) / d2, (-r2x * r + r2y * leg) / d2)
             else:
-                right = (float(dirs[i1, 0]), float(dirs[i1, 1]))
+                right = (dirs[i1][0], dirs[i1][1])
 
         # A leg may not point into the neighbouring edge; then that edge's line replaces
         # it, and a velocity projected onto such a "foreign" leg adds no constraint.
-        nb = int(prv[i1])
+        nb = prv[i1]
         left_foreign = right_foreign = False
-        if convex[i1] and left[0] * -dirs[nb, 1] - left[1] * -dirs[nb, 0] >= 0.0:
-            left = (-float(dirs[nb, 0]), -float(dirs[nb, 1]))
+        if convex[i1] and left[0] * -dirs[nb][1] - left[1] * -dirs[nb][0] >= 0.0:
+            left = (-dirs[nb][0], -dirs[nb][1])
             left_foreign = True
-        if convex[i2] and right[0] * dirs[i2, 1] - right[1] * dirs[i2, 0] <= 0.0:
-            right = (float(dirs[i2, 0]), float(dirs[i2, 1]))
+        if convex[i2] and right[0] * dirs[i2][1] - right[1] * dirs[i2][0] <= 0.0:
+            right = (dirs[i2][0], dirs[i2][1])
             right_foreign = True
 
-        lcx, lcy = inv_t * (pts[i1, 0] - ox), inv_t * (pts[i1, 1] - oy)
-        rcx, rcy = inv_t * (pts[i2, 0] - ox), inv_t * (pts[i2, 1] - oy)
+        lcx, lcy = inv_t * (pts[i1][0] - ox), inv_t * (pts[i1][1] - oy)
+        rcx, rcy = inv_t * (pts[i2][0] - ox), inv_t * (pts[i2][1] - oy)
         cvx, cvy = rcx - lcx, rcy - lcy
         same = i1 == i2
         t = 0.5 if same else ((vx - lcx) * cvx + (vy - lcy) * cvy) / (cvx * cvx + cvy * cvy)
@@ -241,7 +245,7 @@ def obstacle_lines(
             else (vx - rcx - t_right * right[0]) ** 2 + (vy - rcy - t_right * right[1]) ** 2
         )
         if d_cut <= d_left and d_cut <= d_right:
-            lines.append(cut(lcx, lcy, -float(dirs[i1, 0]), -float(dirs[i1, 1])))
+            lines.append(cut(lcx, lcy, -dirs[i1][0], -dirs[i1][1]))
         elif d_left <= d_right:
             if not left_foreign:
                 lines.append(cut(lcx, lcy, left[0], left[1]))

@@ -237,8 +237,8 @@ def random_scene(rng: np.random.Generator) -> Scene:
         obstacles.append(box)  # counter-clockwise
     if rng.random() < 0.3:  # an L: one non-convex vertex
         ell = np.array([[0, 0], [2, 0], [2, 0.6], [0.6, 0.6], [0.6, 2], [0, 2]]) - 0.8
-        a = rng.uniform(0.0, 2 * np.pi)
-        rot = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+        yaw = float(rng.uniform(0.0, 2 * np.pi))
+        rot = np.array([[np.cos(yaw), -np.sin(yaw)], [np.sin(yaw), np.cos(yaw)]])
         obstacles.append(ell @ rot.T * rng.uniform(0.5, 1.5) + rng.uniform(-3.0, 3.0, 2))
     return Scene(
         position,
