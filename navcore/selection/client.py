@@ -54,7 +54,8 @@ class VLMClientOptions:
     strict: bool = True
     """json_schema.strict"""
     vllm_structured_outputs: bool = False
-    """also send vLLM's structured_outputs: {json: schema} (vLLM >= 0.11 only)"""
+    """also send vLLM's own structured_outputs: {json: schema} (the field that replaced
+    guided_json)"""
     schema_name: str = "path_choice"
 
 
