@@ -123,6 +123,8 @@ class RawPaths:
     """(P,) optimal grid cost of each path [m]"""
     anchor: IntArray
     """(P,) index into the anchor set, -1 for the plain path"""
+    via: IntArray
+    """(P,) position of the anchor cell in ``cells``, -1 for the plain path"""
     radius: float
     """search bound used [m]; inf when the whole grid was searched"""
 
@@ -173,7 +175,10 @@ class MultiPathPlanner:
         raw = self.raw_paths(costmap, s_ep.cell, g_ep.cell, anchors.cells)
         checker = SegmentChecker.from_costmap(costmap, o.cost_weight)
         world = _world_paths(costmap, raw.cells, s_ep, g_ep)
-        paths = shortcut_paths(world, checker, [2 if s_ep.moved else 1] * len(world))
+        # Keep the escape vertex of a moved start and each path's anchor.
+        shift = 1 if s_ep.moved else 0
+        fixed = [[shift] + ([shift + int(v)] if v >= 0 else []) for v in raw.via]
+        paths = shortcut_paths(world, checker, fixed)
         costs = _polyline_costs(paths, checker)
         prefixes = path_prefixes(paths, o.cluster_horizon, _PREFIX_SPACING)
         chosen = select_representatives(
@@ -267,6 +272,7 @@ class MultiPathPlanner:
             cells=tuple(cells),
             costs=np.concatenate([[plain], via[keep]]),
             anchor=np.concatenate([[-1], keep]).astype(np.int64),
+            via=np.array([-1] + [len(a) - 1 for a in to_start[1:]], dtype=np.int64),
             radius=radius,
         )
 
@@ -284,7 +290,7 @@ class MultiPathPlanner:
         plain, plain_cells = grid.search(start, goal)
         if plain > radius:
             radius = math.inf
-        cells, costs, owner = [plain_cells], [plain], [-1]
+        cells, costs, owner, via = [plain_cells], [plain], [-1], [-1]
         for k, a in enumerate(np.asarray(anchors).reshape(-1, 2)):
             a_rc = (int(a[0]), int(a[1]))
             try:
@@ -296,7 +302,10 @@ class MultiPathPlanner:
                 cells.append(np.vstack([p1, p2[1:]]))
                 costs.append(c1 + c2)
                 owner.append(k)
-        return RawPaths(tuple(cells), np.array(costs), np.array(owner, np.int64), radius)
+                via.append(len(p1) - 1)
+        return RawPaths(
+            tuple(cells), np.array(costs), np.array(owner, np.int64), np.array(via), radius
+        )
 
 
 def _world_paths(

@@ -111,21 +111,25 @@ def compress(points: FloatArray) -> FloatArray:
 
 
 def shortcut_paths(
-    paths: list[FloatArray], checker: SegmentChecker, fixed: list[int] | None = None
+    paths: list[FloatArray],
+    checker: SegmentChecker,
+    fixed: list[list[int]] | None = None,
 ) -> list[FloatArray]:
-    """Shortcut-smooth each (M_i, 2) polyline [m]; the first ``fixed[i]`` vertices and the
-    last vertex of path i are kept. The input segments are taken as collision-free."""
+    """Shortcut-smooth each (M_i, 2) polyline [m], keeping its first and last vertex and
+    the vertices listed in ``fixed[i]`` (e.g. the anchor a path was planned through).
+    The input segments are taken as collision-free."""
     if not paths:
         return []
-    fixed = fixed or [1] * len(paths)
     sizes = np.array([len(p) for p in paths])
     starts = np.cumsum(sizes) - sizes
     V = checker.to_grid(np.concatenate(paths))
     N = len(V)
     keep_fixed = np.zeros(N, dtype=bool)
-    for s0, m, f in zip(starts.tolist(), sizes.tolist(), fixed, strict=True):
-        keep_fixed[s0 : s0 + min(max(f, 1), m)] = True
+    keep_fixed[starts] = True
     keep_fixed[starts + sizes - 1] = True
+    if fixed is not None:
+        extra = [s0 + i for s0, f in zip(starts.tolist(), fixed, strict=True) for i in f]
+        keep_fixed[np.array(extra, dtype=np.int64)] = True
     alive = _turns(V, keep_fixed)
     # seg_cost[i]: cost from alive vertex i to the next alive vertex of its path.
     seg_cost = np.full(N, np.nan)
