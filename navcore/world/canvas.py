@@ -1,0 +1,182 @@
+"""A drawing surface for the painter's-algorithm camera: RGB, an object-id image and the
+per-object inverse-depth planes that turn the id image into a depth image.
+
+Every drawn object gets an id and an inverse-depth plane ``1/z = a x' + b y' + c`` in
+normalised image coordinates (``x' = (u - cx) / fx``, ``y' = (v - cy) / fy``): exact for a
+planar face (``(a, b, c) = n / d`` for the face's plane ``n . p = d`` in the camera frame)
+and ``(0, 0, 1/z)`` for a billboard at depth ``z``. Objects are painted far to near, so the
+id image ends up holding the front-most object at each pixel; ``depth`` evaluates each
+object's plane over the pixels it won (inside its bounding box only).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import cv2
+import numpy as np
+
+from navcore.types import FloatArray
+
+SHIFT = 3  # sub-pixel bits for OpenCV drawing
+SCALE = 1 << SHIFT
+Color = tuple[int, int, int]
+
+
+class Canvas:
+    def __init__(
+        self, background: np.ndarray, floor_inv: FloatArray, xn: FloatArray, yn: FloatArray
+    ) -> None:
+        """background: (H, W, 3) uint8 RGB; floor_inv: (H, W) float32 inverse depth of the
+        floor (0 where there is none); xn: (W,), yn: (H,) normalised pixel coordinates."""
+        self.rgb = background.copy()
+        self.ids = np.zeros(background.shape[:2], dtype=np.uint16)
+        self.h, self.w = background.shape[:2]
+        self._floor_inv = floor_inv
+        self._xn, self._yn = xn, yn
+        self._planes: list[tuple[float, float, float]] = []
+        self._boxes: list[list[int]] = []
+
+    # -- ids -------------------------------------------------------------------------------
+    def new_id(self, plane: tuple[float, float, float]) -> int:
+        """A fresh object id with its inverse-depth plane (a, b, c)."""
+        if len(self._planes) >= 65534:
+            raise RuntimeError("too many objects in one frame")
+        self._planes.append(plane)
+        self._boxes.append([self.w, self.h, 0, 0])
+        return len(self._planes)
+
+    def billboard_id(self, depth: float) -> int:
+        return self.new_id((0.0, 0.0, 1.0 / max(depth, 1e-6)))
+
+    def grow(self, oid: int, x0: float, y0: float, x1: float, y1: float) -> bool:
+        """Extend the object's bounding box by a pixel rectangle; False when off-image."""
+        if x1 < 0 or y1 < 0 or x0 >= self.w or y0 >= self.h:
+            return False
+        b = self._boxes[oid - 1]
+        xa, ya = max(int(x0), 0), max(int(y0), 0)
+        xb, yb = min(int(x1) + 2, self.w), min(int(y1) + 2, self.h)
+        if xa < b[0]:
+            b[0] = xa
+        if ya < b[1]:
+            b[1] = ya
+        if xb > b[2]:
+            b[2] = xb
+        if yb > b[3]:
+            b[3] = yb
+        return True
+
+    def _grow(self, oid: int, uv: FloatArray) -> bool:
+        lo, hi = uv.min(axis=0), uv.max(axis=0)
+        return self.grow(oid, float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
+
+    # -- drawing ---------------------------------------------------------------------------
+    @staticmethod
+    def _fix(uv: FloatArray) -> np.ndarray:
+        return np.round(np.clip(uv, -1e5, 1e5) * SCALE).astype(np.int32)
+
+    def polygon(
+        self, uv: FloatArray, color: Color, oid: int, *, track: bool = True, aa: bool = True
+    ) -> None:
+        """Fill a convex polygon given by (K, 2) pixel coordinates (``aa``: anti-aliased)."""
+        if len(uv) < 3 or (track and not self._grow(oid, uv)):
+            return
+        pts = self._fix(uv)
+        cv2.fillConvexPoly(self.rgb, pts, color, cv2.LINE_AA if aa else cv2.LINE_8, SHIFT)
+        cv2.fillConvexPoly(self.ids, pts, oid, cv2.LINE_8, SHIFT)
+
+    def paint(self, uv: FloatArray, color: Color) -> None:
+        """Colour only (a decoration on a surface already drawn with its id)."""
+        if len(uv) >= 3:
+            cv2.fillConvexPoly(self.rgb, self._fix(uv), color, cv2.LINE_AA, SHIFT)
+
+    def blend(self, uv: FloatArray, color: Color, alpha: float, oid: int) -> None:
+        """A translucent convex polygon (glass) over what is already drawn."""
+        if len(uv) < 3 or not self._grow(oid, uv):
+            return
+        x0, y0 = max(int(np.floor(uv[:, 0].min())), 0), max(int(np.floor(uv[:, 1].min())), 0)
+        x1 = min(int(np.ceil(uv[:, 0].max())) + 1, self.w)
+        y1 = min(int(np.ceil(uv[:, 1].max())) + 1, self.h)
+        if x1 <= x0 or y1 <= y0:
+            return
+        sub = self.rgb[y0:y1, x0:x1]
+        layer = sub.copy()
+        pts = self._fix(uv - np.array([x0, y0]))
+        cv2.fillConvexPoly(layer, pts, color, cv2.LINE_AA, SHIFT)
+        cv2.addWeighted(layer, alpha, sub, 1.0 - alpha, 0.0, dst=sub)
+        cv2.fillConvexPoly(self.ids, self._fix(uv), oid, cv2.LINE_8, SHIFT)
+
+    def line(
+        self,
+        a: Sequence[float],
+        b: Sequence[float],
+        width: float,
+        color: Color,
+        oid: int | None,
+        *,
+        track: bool = True,
+    ) -> None:
+        """A thick line between two pixels; ``width`` [px]; oid None = colour only;
+        ``track=False`` when the caller already grew the object's box."""
+        t = max(round(width), 1)
+        ax, ay, bx, by = float(a[0]), float(a[1]), float(b[0]), float(b[1])
+        if max(abs(ax), abs(ay), abs(bx), abs(by)) > 5e5:
+            return
+        if oid is not None and track:
+            pad = t / 2 + 1
+            if not self.grow(
+                oid, min(ax, bx) - pad, min(ay, by) - pad, max(ax, bx) + pad, max(ay, by) + pad
+            ):
+                return
+        p0, p1 = (round(ax * SCALE), round(ay * SCALE)), (round(bx * SCALE), round(by * SCALE))
+        cv2.line(self.rgb, p0, p1, color, t, cv2.LINE_AA, SHIFT)
+        if oid is not None:
+            cv2.line(self.ids, p0, p1, oid, t, cv2.LINE_8, SHIFT)
+
+    def circle(
+        self,
+        c: Sequence[float],
+        radius: float,
+        color: Color,
+        oid: int | None,
+        *,
+        track: bool = True,
+    ) -> None:
+        r = max(radius, 0.5)
+        cx, cy = float(c[0]), float(c[1])
+        if max(abs(cx), abs(cy)) > 5e5:
+            return
+        if (
+            oid is not None
+            and track
+            and not self.grow(oid, cx - r - 1, cy - r - 1, cx + r + 1, cy + r + 1)
+        ):
+            return
+        cc, rr = (round(cx * SCALE), round(cy * SCALE)), round(r * SCALE)
+        cv2.circle(self.rgb, cc, rr, color, -1, cv2.LINE_AA, SHIFT)
+        if oid is not None:
+            cv2.circle(self.ids, cc, rr, oid, -1, cv2.LINE_8, SHIFT)
+
+    def polylines(self, segments_uv: list[np.ndarray], color: Color, width: int = 1) -> None:
+        """Colour-only line segments, e.g. floor markings; each item is (2, 2) pixels."""
+        if segments_uv:
+            pts = [self._fix(s) for s in segments_uv]
+            cv2.polylines(self.rgb, pts, False, color, width, cv2.LINE_AA, SHIFT)
+
+    # -- depth -----------------------------------------------------------------------------
+    def depth(self) -> np.ndarray:
+        """(H, W) float32 depth along the optical axis [m]; inf where nothing was hit."""
+        inv = self._floor_inv.copy()
+        xn, yn = self._xn, self._yn
+        for k, (a, b, c) in enumerate(self._planes):
+            x0, y0, x1, y1 = self._boxes[k]
+            if x1 <= x0 or y1 <= y0:
+                continue
+            won = self.ids[y0:y1, x0:x1] == k + 1
+            if not won.any():
+                continue
+            vals = (a * xn[x0:x1])[None, :] + (b * yn[y0:y1])[:, None] + c
+            np.copyto(inv[y0:y1, x0:x1], vals.astype(np.float32), where=won)
+        with np.errstate(divide="ignore"):
+            depth = np.where(inv > 1e-9, 1.0 / inv, np.inf).astype(np.float32)
+        return depth

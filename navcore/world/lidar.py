@@ -1,0 +1,298 @@
+"""Simulated spinning 3D LiDAR (a VLP-16-like sensor) by ray casting.
+
+The scene seen by the LiDAR is made of *vertical primitives*: wall segments, boxes (props)
+and cylinders (people), each spanning a height range, plus the floor. Every beam of one
+azimuth has the same horizontal direction, so it meets the same primitives at the same
+horizontal distances; only its height at that distance differs. ``Lidar.ranges`` uses
+this: for each primitive it finds the azimuths it covers (its angular extent seen from
+the sensor), computes the 2D entry/exit distances there once, and then, per beam, clips
+that interval with the distances at which the beam is inside the primitive's height
+range. The nearest hit per (beam, azimuth) is a segmented minimum over the azimuth-sorted
+(primitive, azimuth) pairs. ``reference_ranges`` is the plain version (every ray against
+every primitive) used to check it and to time it against.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from navcore.types import FloatArray
+
+
+@dataclass(frozen=True)
+class LidarOptions:
+    beams: int = 16
+    fov_low: float = -15.0
+    """lowest beam elevation [deg]"""
+    fov_high: float = 15.0
+    """highest beam elevation [deg]"""
+    resolution: float = 0.2
+    """horizontal angular step [deg]"""
+    max_range: float = 30.0
+    """[m]"""
+    min_range: float = 0.3
+    """returns nearer than this are dropped [m]"""
+    range_noise: float = 0.01
+    """standard deviation of the range error [m]"""
+    height: float = 0.7
+    """mount height above the floor [m]"""
+    forward: float = 0.0
+    """mount offset ahead of the robot centre [m]"""
+
+
+@dataclass
+class Columns:
+    """Vertical primitives in some planar frame; heights are above the floor [m]."""
+
+    segments: FloatArray = field(default_factory=lambda: np.zeros((0, 2, 2)))
+    """(S, 2, 2) wall segments [m]"""
+    segment_z: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
+    """(S, 2) bottom and top [m]"""
+    box_center: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
+    box_half: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
+    """(B, 2) half sizes along the box's own axes [m]"""
+    box_yaw: FloatArray = field(default_factory=lambda: np.zeros(0))
+    box_z: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
+    cyl_center: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
+    cyl_radius: FloatArray = field(default_factory=lambda: np.zeros(0))
+    cyl_z: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
+
+    def to_frame(self, x: float, y: float, theta: float) -> Columns:
+        """The same primitives seen from a frame at (x, y, theta) in the current frame."""
+        c, s = math.cos(theta), math.sin(theta)
+        R = np.array([[c, s], [-s, c]])  # rotates current-frame vectors into the new frame
+        o = np.array([x, y])
+        return Columns(
+            segments=(self.segments - o) @ R.T,
+            segment_z=self.segment_z,
+            box_center=(self.box_center - o) @ R.T,
+            box_half=self.box_half,
+            box_yaw=self.box_yaw - theta,
+            box_z=self.box_z,
+            cyl_center=(self.cyl_center - o) @ R.T,
+            cyl_radius=self.cyl_radius,
+            cyl_z=self.cyl_z,
+        )
+
+    @property
+    def count(self) -> int:
+        return len(self.segments) + len(self.box_center) + len(self.cyl_center)
+
+
+def _box_slab(
+    ox: FloatArray, oy: FloatArray, ux: FloatArray, uy: FloatArray, hx: FloatArray, hy: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """Entry and exit distance of rays o + t u (box frame) through boxes [-hx, hx] x [-hy, hy]."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        tx1, tx2 = (-hx - ox) / ux, (hx - ox) / ux
+        ty1, ty2 = (-hy - oy) / uy, (hy - oy) / uy
+    t_in = np.maximum(np.minimum(tx1, tx2), np.minimum(ty1, ty2))
+    t_out = np.minimum(np.maximum(tx1, tx2), np.maximum(ty1, ty2))
+    return t_in, t_out
+
+
+def _z_window(z: FloatArray, height: float, inv_tan: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """(beams, P) horizontal-distance window in which each beam is within each primitive's
+    height range [z0, z1]."""
+    a = (z[None, :, 0] - height) * inv_tan[:, None]
+    b = (z[None, :, 1] - height) * inv_tan[:, None]
+    return np.minimum(a, b), np.maximum(a, b)
+
+
+class Lidar:
+    """Ranges and points of one full revolution, in the LiDAR frame."""
+
+    def __init__(self, options: LidarOptions | None = None) -> None:
+        self.options = o = options or LidarOptions()
+        self.n_az = round(360.0 / o.resolution)
+        self.step = 2.0 * math.pi / self.n_az
+        self.azimuth = np.arange(self.n_az) * self.step
+        self.cos_a, self.sin_a = np.cos(self.azimuth), np.sin(self.azimuth)
+        self.elevation = np.radians(np.linspace(o.fov_low, o.fov_high, o.beams))
+        tan_e = np.tan(self.elevation)
+        if np.any(np.abs(tan_e) < 1e-9):
+            tan_e = np.where(np.abs(tan_e) < 1e-9, 1e-9, tan_e)  # a level beam: huge window
+        self.inv_tan = 1.0 / tan_e
+        self.cos_e, self.sin_e = np.cos(self.elevation), np.sin(self.elevation)
+        self.floor_t = np.where(tan_e < 0, -o.height / tan_e, np.inf)
+
+    @property
+    def T_robot_lidar(self) -> FloatArray:
+        T = np.eye(4)
+        T[0, 3], T[2, 3] = self.options.forward, self.options.height
+        return T
+
+    # -- angular extents -------------------------------------------------------------------
+    def _index_range(self, start: FloatArray, span: FloatArray) -> tuple[FloatArray, FloatArray]:
+        i0 = np.ceil(start / self.step - 1e-9).astype(np.int64)
+        i1 = np.floor((start + span) / self.step + 1e-9).astype(np.int64)
+        return i0, np.maximum(i1 - i0 + 1, 0)
+
+    def _pairs(self, i0: FloatArray, counts: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Flat (primitive index, azimuth index) for every azimuth each primitive covers."""
+        total = int(counts.sum())
+        prim = np.repeat(np.arange(len(counts)), counts)
+        first = np.cumsum(counts) - counts
+        az = np.repeat(i0 - first, counts) + np.arange(total)
+        return prim, az % self.n_az
+
+    def ranges(self, cols: Columns) -> FloatArray:
+        """(beams, n_az) horizontal distance to the first hit [m] (inf: none), primitives
+        given in the LiDAR's planar frame."""
+        h = self.options.height
+        best = np.repeat(self.floor_t[:, None], self.n_az, axis=1)
+        prims, azs, t_ins, t_outs, zs = [], [], [], [], []
+        # Walls: one crossing distance per azimuth.
+        if len(cols.segments):
+            a, b = cols.segments[:, 0], cols.segments[:, 1]
+            pa, pb = np.arctan2(a[:, 1], a[:, 0]), np.arctan2(b[:, 1], b[:, 0])
+            d = (pb - pa + math.pi) % (2 * math.pi) - math.pi
+            start = np.where(d >= 0, pa, pb) % (2 * math.pi)
+            i0, cnt = self._index_range(start, np.abs(d))
+            p, az = self._pairs(i0, cnt)
+            e = b - a
+            ux, uy = self.cos_a[az], self.sin_a[az]
+            with np.errstate(divide="ignore", invalid="ignore"):
+                t = (a[p, 0] * e[p, 1] - a[p, 1] * e[p, 0]) / (ux * e[p, 1] - uy * e[p, 0])
+            t = np.where(t > 0, t, np.inf)
+            prims.append(p), azs.append(az), t_ins.append(t), t_outs.append(t)
+            zs.append(cols.segment_z)
+        off = len(cols.segments)
+        if len(cols.box_center):
+            c, hxy, yaw = cols.box_center, cols.box_half, cols.box_yaw
+            cy, sy = np.cos(yaw), np.sin(yaw)
+            # The sensor origin in each box's frame, and whether it is inside (then skip).
+            ox = -(cy * c[:, 0] + sy * c[:, 1])
+            oy = -(-sy * c[:, 0] + cy * c[:, 1])
+            outside = (np.abs(ox) > hxy[:, 0]) | (np.abs(oy) > hxy[:, 1])
+            corners = np.array([[1, 1], [1, -1], [-1, 1], [-1, -1]], dtype=np.float64)
+            lx, ly = corners[None, :, 0] * hxy[:, None, 0], corners[None, :, 1] * hxy[:, None, 1]
+            wx = c[:, None, 0] + cy[:, None] * lx - sy[:, None] * ly
+            wy = c[:, None, 1] + sy[:, None] * lx + cy[:, None] * ly
+            pc = np.arctan2(c[:, 1], c[:, 0])
+            rel = (np.arctan2(wy, wx) - pc[:, None] + math.pi) % (2 * math.pi) - math.pi
+            start = (pc + rel.min(axis=1)) % (2 * math.pi)
+            i0, cnt = self._index_range(start, rel.max(axis=1) - rel.min(axis=1))
+            cnt = np.where(outside, cnt, 0)
+            p, az = self._pairs(i0, cnt)
+            ang = self.azimuth[az] - yaw[p]
+            t_in, t_out = _box_slab(ox[p], oy[p], np.cos(ang), np.sin(ang), hxy[p, 0], hxy[p, 1])
+            ok = (t_in <= t_out) & (t_out > 0)
+            prims.append(p + off), azs.append(az)
+            t_ins.append(np.where(ok, t_in, np.inf)), t_outs.append(np.where(ok, t_out, -np.inf))
+            zs.append(cols.box_z)
+        off += len(cols.box_center)
+        if len(cols.cyl_center):
+            c, r = cols.cyl_center, cols.cyl_radius
+            dist = np.hypot(c[:, 0], c[:, 1])
+            outside = dist > r
+            half = np.arcsin(np.minimum(r / np.maximum(dist, 1e-9), 1.0))
+            pc = np.arctan2(c[:, 1], c[:, 0])
+            i0, cnt = self._index_range((pc - half) % (2 * math.pi), 2 * half)
+            cnt = np.where(outside, cnt, 0)
+            p, az = self._pairs(i0, cnt)
+            bproj = c[p, 0] * self.cos_a[az] + c[p, 1] * self.sin_a[az]
+            disc = r[p] ** 2 - (dist[p] ** 2 - bproj**2)
+            sq = np.sqrt(np.maximum(disc, 0.0))
+            ok = disc >= 0
+            prims.append(p + off), azs.append(az)
+            t_ins.append(np.where(ok, bproj - sq, np.inf))
+            t_outs.append(np.where(ok, bproj + sq, -np.inf))
+            zs.append(cols.cyl_z)
+        if not prims:
+            return best
+        prim, az = np.concatenate(prims), np.concatenate(azs)
+        if len(prim) == 0:
+            return best
+        t_in, t_out = np.concatenate(t_ins), np.concatenate(t_outs)
+        lo, hi = _z_window(np.concatenate(zs), h, self.inv_tan)
+        t_hit = np.maximum(t_in[None, :], lo[:, prim])
+        miss = (t_hit > np.minimum(t_out[None, :], hi[:, prim])) | (t_hit < 0)
+        t_hit[miss] = np.inf
+        order = np.argsort(az, kind="stable")
+        az_sorted = az[order]
+        starts = np.flatnonzero(np.r_[True, az_sorted[1:] != az_sorted[:-1]])
+        nearest = np.minimum.reduceat(t_hit[:, order], starts, axis=1)
+        cols_hit = az_sorted[starts]
+        best[:, cols_hit] = np.minimum(best[:, cols_hit], nearest)
+        return best
+
+    def points(self, t: FloatArray, rng: np.random.Generator | None = None) -> FloatArray:
+        """(N, 3) float32 points in the LiDAR frame from (beams, n_az) horizontal distances,
+        dropping misses and out-of-range returns and adding range noise."""
+        o = self.options
+        r = t / self.cos_e[:, None]
+        hit = (r <= o.max_range) & (r >= o.min_range)
+        kb, ka = np.nonzero(hit)
+        rr = r[kb, ka]
+        if rng is not None and o.range_noise > 0:
+            rr = rr + o.range_noise * rng.standard_normal(len(rr))
+        horiz = rr * self.cos_e[kb]
+        pts = np.empty((len(rr), 3), dtype=np.float32)
+        pts[:, 0] = horiz * self.cos_a[ka]
+        pts[:, 1] = horiz * self.sin_a[ka]
+        pts[:, 2] = rr * self.sin_e[kb]
+        return pts
+
+    def scan(
+        self, cols_map: Columns, x: float, y: float, theta: float, rng: np.random.Generator | None
+    ) -> FloatArray:
+        """(N, 3) float32 points in the LiDAR frame for a sensor at (x, y, theta) in the map
+        (the LiDAR's own planar pose, not the robot's)."""
+        return self.points(self.ranges(cols_map.to_frame(x, y, theta)), rng)
+
+
+def reference_ranges(lidar: Lidar, cols: Columns) -> FloatArray:
+    """The plain ray cast: every one of the beams x azimuths rays against every primitive,
+    fully vectorised but without sharing work between the beams of one azimuth."""
+    h = lidar.options.height
+    ne, na = len(lidar.elevation), lidar.n_az
+    ux = np.tile(lidar.cos_a, ne)
+    uy = np.tile(lidar.sin_a, ne)
+    tan_e = np.repeat(1.0 / lidar.inv_tan, na)
+    best = np.repeat(lidar.floor_t, na)
+
+    def height_ok(t: FloatArray, z: FloatArray) -> FloatArray:
+        zt = h + t * tan_e[:, None]
+        return (zt >= z[None, :, 0]) & (zt <= z[None, :, 1])
+
+    if len(cols.segments):
+        a, e = cols.segments[:, 0], cols.segments[:, 1] - cols.segments[:, 0]
+        den = ux[:, None] * e[None, :, 1] - uy[:, None] * e[None, :, 0]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = (a[None, :, 0] * e[None, :, 1] - a[None, :, 1] * e[None, :, 0]) / den
+            s = (a[None, :, 0] * uy[:, None] - a[None, :, 1] * ux[:, None]) / den
+        ok = (t > 0) & (s >= 0) & (s <= 1) & height_ok(t, cols.segment_z)
+        best = np.minimum(best, np.where(ok, t, np.inf).min(axis=1))
+    if len(cols.box_center):
+        c, hxy, yaw = cols.box_center, cols.box_half, cols.box_yaw
+        cy, sy = np.cos(yaw), np.sin(yaw)
+        ox = -(cy * c[:, 0] + sy * c[:, 1])
+        oy = -(-sy * c[:, 0] + cy * c[:, 1])
+        bux = ux[:, None] * cy[None] + uy[:, None] * sy[None]
+        buy = -ux[:, None] * sy[None] + uy[:, None] * cy[None]
+        t_in, t_out = _box_slab(ox[None], oy[None], bux, buy, hxy[None, :, 0], hxy[None, :, 1])
+        # First height-admissible distance inside [t_in, t_out]: enter at t_in, or where the
+        # beam crosses the top / bottom face.
+        lo_z = (cols.box_z[None, :, 0] - h) / tan_e[:, None]
+        hi_z = (cols.box_z[None, :, 1] - h) / tan_e[:, None]
+        lo, hi = np.minimum(lo_z, hi_z), np.maximum(lo_z, hi_z)
+        t = np.maximum(t_in, lo)
+        ok = (t <= np.minimum(t_out, hi)) & (t >= 0) & (t_in <= t_out)
+        best = np.minimum(best, np.where(ok, t, np.inf).min(axis=1))
+    if len(cols.cyl_center):
+        c, r = cols.cyl_center, cols.cyl_radius
+        b = ux[:, None] * c[None, :, 0] + uy[:, None] * c[None, :, 1]
+        disc = r[None] ** 2 - (np.sum(c * c, axis=1)[None] - b**2)
+        sq = np.sqrt(np.maximum(disc, 0.0))
+        t_in, t_out = b - sq, b + sq
+        lo_z = (cols.cyl_z[None, :, 0] - h) / tan_e[:, None]
+        hi_z = (cols.cyl_z[None, :, 1] - h) / tan_e[:, None]
+        lo, hi = np.minimum(lo_z, hi_z), np.maximum(lo_z, hi_z)
+        t = np.maximum(t_in, lo)
+        ok = (disc >= 0) & (t <= np.minimum(t_out, hi)) & (t >= 0)
+        best = np.minimum(best, np.where(ok, t, np.inf).min(axis=1))
+    return best.reshape(ne, na)
