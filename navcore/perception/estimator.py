@@ -1,8 +1,8 @@
 """People estimators: the paper's sensor pipeline and a ground-truth stand-in.
 
 "sensors" (the paper's human motion extraction): on each camera frame, detector boxes go
-through ByteTrack; the boxes of matched tracks get LiDAR depth (k-means registration) and
-odometry takes them into the map frame; the per-track history gives smoothed positions,
+through ByteTrack; the boxes of matched tracks get LiDAR depth (k-means registration, with
+each track's predicted depth as a prior) and odometry takes them into the map frame; the per-track history gives smoothed positions,
 velocities and fused facing (``states.py``). On ticks without a camera image the tracks
 are only propagated (constant velocity), so ``update`` returns states at the tick rate.
 Positions are stamped with the LiDAR time (``frame.stamp``), the source of the 3D position.
@@ -25,7 +25,13 @@ import numpy as np
 from navcore.errors import ConfigError
 from navcore.perception.base import DETECTORS, PERCEPTION, Detector
 from navcore.perception.bytetrack import ByteTracker, ByteTrackOptions, TrackOutput
-from navcore.perception.camera import CameraModel, optical_axis_yaw, project_world
+from navcore.perception.camera import (
+    CameraModel,
+    invert_transform,
+    optical_axis_yaw,
+    project_world,
+    transform_points,
+)
 from navcore.perception.registration import DepthRegistrar, RegistrationOptions
 from navcore.perception.states import HumanStateBuilder, StateOptions
 from navcore.registry import make_options
@@ -120,6 +126,7 @@ class SensorsEstimator:
             camera,
             boxes[[m.det_index for m in matched]],
             T_map_robot,
+            prior_depth=self._prior_depth(matched, frame.stamp, camera, T_map_robot),
         )
         axis_yaw = optical_axis_yaw(camera, T_map_robot)
         for i, m in enumerate(matched):
@@ -128,6 +135,22 @@ class SensorsEstimator:
             det = dets[m.det_index]
             facing = None if det.facing is None else wrap_angle(det.facing + axis_yaw)
             self.builder.observe(m.track_id, frame.stamp, reg.p_map[i], facing, det.facing_std)
+
+    def _prior_depth(
+        self, matched: list[TrackOutput], stamp: float, camera: CameraModel, T_map_robot: FloatArray
+    ) -> FloatArray:
+        """(M,) each matched track's predicted depth of its body surface along the optical
+        axis [m] (NaN for tracks without a current state)."""
+        prior = np.full(len(matched), np.nan)
+        T_cam_map = invert_transform(T_map_robot @ camera.T_robot_camera)
+        offset = self.registrar.options.offset
+        for i, m in enumerate(matched):
+            hist = self.builder.tracks.get(m.track_id)
+            state = hist.state(m.track_id, stamp) if hist is not None else None
+            if state is not None:
+                p = transform_points(T_cam_map, np.array([[*state.position, state.z]]))[0]
+                prior[i] = p[2] - offset
+        return prior
 
 
 @dataclass(frozen=True)

@@ -9,6 +9,14 @@ Choices made here, beyond the paper's sentence:
 - depth = distance along the optical axis (camera z); the clusters are found on it;
 - floor returns (below ``min_height`` in the robot frame) are dropped before clustering,
   since the bottom of every standing person's box looks at the floor;
+- boxes are handled nearest first and a LiDAR return goes to one person at most: a far
+  person's box overlapping a nearer person's takes only the returns the nearer one left
+  (and none if fewer than ``min_points`` remain), so it does not jump onto the nearer body;
+- when the box's track has a predicted depth (``prior_depth``), a cluster of at least
+  ``min_points`` within ``prior_gate`` of it is taken instead of the dominant one (a person
+  half hidden behind another keeps their own depth);
+- a box cut at the left or right image edge is extended past it to the width its height
+  implies: the LiDAR sees the rest of the body, and the shrunk box stays centred on it;
 - consecutive clusters closer than ``merge_gap`` are merged first, so a person split in two
   by a fixed k does not lose the vote to the wall behind; ties go to the nearer cluster;
 - the position is the dominant cluster's mean 3D point (not a range along the box-centre
@@ -60,6 +68,13 @@ class RegistrationOptions:
     surface_offset: float | None = None
     """pushes the mean return from the body surface to its axis [m]; None: computed from
     body_radius and box_shrink_x for a cylinder"""
+    prior_gate: float = 0.6
+    """a cluster this close to the track's predicted depth is preferred to the dominant
+    one [m]"""
+    edge_margin: float = 2.0
+    """a box this close to the left or right image edge is cut by it [px]"""
+    edge_aspect: float = 0.3
+    """width / height a cut box is extended to, past the edge"""
 
     def __post_init__(self) -> None:
         if not (0 < self.box_shrink_x <= 1 and 0 < self.box_shrink_y <= 1):
@@ -94,11 +109,52 @@ class Registration:
     """(M,) mean depth of the dominant cluster along the optical axis [m]; NaN if not ok"""
 
 
+def _dominant(d: FloatArray, o: RegistrationOptions, prior: float) -> tuple[BoolArray, float]:
+    """Members of the person's depth cluster among (n,) depths, and its mean depth.
+
+    The dominant (largest) cluster, unless ``prior`` (the track's predicted depth, NaN when
+    none) lies within ``prior_gate`` of a cluster with at least ``min_points`` members:
+    then the nearest such cluster.
+    """
+    km = kmeans_1d(d, o.clusters)
+    group, centers, counts = merge_close(km, o.merge_gap)
+    best = int(np.argmax(counts))  # argmax returns the nearest one on ties
+    if math.isfinite(prior):
+        gap = np.abs(centers - prior)
+        near = np.flatnonzero((counts >= o.min_points) & (gap <= o.prior_gate))
+        if near.size:
+            best = int(near[np.argmin(gap[near])])
+    return group[km.labels(d)] == best, float(centers[best])
+
+
+def _in_boxes(uv: FloatArray, boxes: FloatArray) -> BoolArray:
+    """(M, N) whether each of (N, 2) pixels lies in each of (M, 4) boxes."""
+    return (
+        (uv[None, :, 0] >= boxes[:, None, 0])
+        & (uv[None, :, 0] <= boxes[:, None, 2])
+        & (uv[None, :, 1] >= boxes[:, None, 1])
+        & (uv[None, :, 1] <= boxes[:, None, 3])
+    )
+
+
 class DepthRegistrar:
     """Registers LiDAR depth to person boxes (stateless)."""
 
     def __init__(self, options: RegistrationOptions | None = None) -> None:
         self.options = options or RegistrationOptions()
+
+    def extend_cut_boxes(self, boxes: FloatArray, camera: CameraModel) -> FloatArray:
+        """Boxes touching the left or right image edge, widened past it to the width their
+        height implies (``edge_aspect``): the body goes on beyond the image, and the
+        LiDAR sees it there."""
+        o = self.options
+        b = as_boxes(boxes).copy()
+        w_min = o.edge_aspect * (b[:, 3] - b[:, 1])
+        left = b[:, 0] <= o.edge_margin
+        right = b[:, 2] >= camera.width - o.edge_margin
+        b[left, 0] = np.minimum(b[left, 0], b[left, 2] - w_min[left])
+        b[right, 2] = np.maximum(b[right, 2], b[right, 0] + w_min[right])
+        return b
 
     def register(
         self,
@@ -107,8 +163,11 @@ class DepthRegistrar:
         camera: CameraModel,
         boxes: FloatArray,
         T_map_robot: FloatArray,
+        prior_depth: FloatArray | None = None,
     ) -> Registration:
-        """points: (N, 3) LiDAR frame [m]; boxes: (M, 4) [px]; T_map_robot: (4, 4) odometry."""
+        """points: (N, 3) LiDAR frame [m]; boxes: (M, 4) [px]; T_map_robot: (4, 4) odometry;
+        prior_depth: (M,) each box's track's predicted depth along the optical axis [m],
+        NaN where there is none."""
         o = self.options
         b = as_boxes(boxes)
         m = len(b)
@@ -125,27 +184,39 @@ class DepthRegistrar:
             keep = (z_robot >= o.min_height) & (z_robot <= o.max_height)
             p_l = p_l[keep]
             p_cam = transform_points(T_camera_lidar(camera, T_rl), p_l)
-            uv, vis = camera.project(p_cam)
+            # Unclipped: a box cut at the image edge is extended past it (extend_cut_boxes).
+            uv, vis = camera.project_unclipped(p_cam)
             vis &= p_cam[:, 2] <= o.max_depth
             p_cam, uv, p_l = p_cam[vis], uv[vis], p_l[vis]
-            sb = shrink_boxes(b, o.box_shrink_x, o.box_shrink_y)
-            inside = (
-                (uv[None, :, 0] >= sb[:, None, 0])
-                & (uv[None, :, 0] <= sb[:, None, 2])
-                & (uv[None, :, 1] >= sb[:, None, 1])
-                & (uv[None, :, 1] <= sb[:, None, 3])
-            )
+            prior = np.full(m, np.nan) if prior_depth is None else np.asarray(prior_depth, float)
+            full = self.extend_cut_boxes(b, camera)
+            inside = _in_boxes(uv, shrink_boxes(full, o.box_shrink_x, o.box_shrink_y))
             num_points = inside.sum(axis=1).astype(np.int64)
-            for i in np.flatnonzero(num_points >= o.min_points):
-                idx = np.flatnonzero(inside[i])
-                d = p_cam[idx, 2]
-                km = kmeans_1d(d, o.clusters)
-                group, centers, counts = merge_close(km, o.merge_gap)
-                best = int(np.argmax(counts))  # argmax returns the nearest one on ties
-                members = group[km.labels(d)] == best
-                num_dom[i] = int(members.sum())
-                depth[i] = float(centers[best])
-                p_robot[i] = transform_points(T_rl, p_l[idx[members]]).mean(axis=0)
+            cand = {
+                int(i): np.flatnonzero(inside[i])
+                for i in np.flatnonzero(num_points >= o.min_points)
+            }
+            first = {i: _dominant(p_cam[idx, 2], o, prior[i]) for i, idx in cand.items()}
+            # Nearest person first; each LiDAR return belongs to one person at most: the
+            # returns at a registered person's depth anywhere in their (whole) box are
+            # theirs, so a far box overlapping a nearer one is not given the nearer body.
+            in_full = _in_boxes(uv, full) if len(first) > 1 else None
+            claimed = np.zeros(len(p_cam), dtype=bool)
+            for i in sorted(first, key=lambda k: first[k][1]):
+                idx = cand[i]
+                members, d_mean = first[i]
+                taken = claimed[idx]
+                if taken.any():
+                    idx = idx[~taken]
+                    if len(idx) < o.min_points:
+                        continue
+                    members, d_mean = _dominant(p_cam[idx, 2], o, prior[i])
+                sel = idx[members]
+                if in_full is not None:
+                    claimed |= in_full[i] & (np.abs(p_cam[:, 2] - d_mean) <= o.merge_gap)
+                num_dom[i] = len(sel)
+                depth[i] = d_mean
+                p_robot[i] = transform_points(T_rl, p_l[sel]).mean(axis=0)
                 ok[i] = True
             if o.offset and ok.any():
                 origin = T_rl[:2, 3]
