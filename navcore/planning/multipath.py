@@ -215,7 +215,9 @@ class MultiPathPlanner:
             chosen=tuple(chosen),
         )
 
-    def search_radius(self, costmap: Costmap, start: IntArray, goal: IntArray, anchors: IntArray):
+    def search_radius(
+        self, costmap: Costmap, start: IntArray, goal: IntArray, anchors: IntArray
+    ) -> float:
         """The search bound R [m]: max_detour x the longest straight route via an anchor."""
         s = np.asarray(start, dtype=np.float64)
         g = np.asarray(goal, dtype=np.float64)
