@@ -13,13 +13,15 @@ import logging
 from pathlib import Path
 from typing import Any
 
-from sqlalchemy import event, update
+from sqlalchemy import event
 from sqlalchemy.engine import Engine
 from sqlmodel import Session, create_engine, select
 
 from app.core.config import Settings
 from app.models import Trial, TrialStatus
 from app.models.common import utcnow
+from app.storage.exports import episode_log
+from app.storage.records import finite_or_none
 
 log = logging.getLogger(__name__)
 
@@ -81,24 +83,30 @@ def run_migrations(engine: Engine) -> None:
 
 
 def abort_stale_trials(engine: Engine) -> list[int]:
-    """Mark trials left 'running' by a crash as 'aborted'; returns their ids."""
+    """Mark trials left 'running' by a crash as 'aborted' and score what they logged.
+
+    Returns their ids. The metrics come from the samples that reached the database, with
+    the episode header stored at the trial's start.
+    """
     with Session(engine) as session:
-        ids = [
-            int(i)
-            for i in session.exec(select(Trial.id).where(Trial.status == TrialStatus.running)).all()
-            if i is not None
-        ]
-        if ids:
-            session.exec(
-                update(Trial)  # type: ignore[call-overload]
-                .where(Trial.id.in_(ids))  # type: ignore[union-attr]
-                .values(
-                    status=TrialStatus.aborted,
-                    ended_at=utcnow(),
-                    outcome="the server stopped before the trial ended",
-                )
-            )
-            session.commit()
+        stale = session.exec(select(Trial).where(Trial.status == TrialStatus.running)).all()
+        for trial in stale:
+            trial.status = TrialStatus.aborted
+            trial.ended_at = utcnow()
+            trial.outcome = "the server stopped before the trial ended"
+            try:
+                log_ = episode_log(engine, trial)
+                if log_ is not None and log_.samples:
+                    from navcore.metrics import compute_metrics
+
+                    for key, value in compute_metrics(log_).as_dict().items():
+                        setattr(trial, key, finite_or_none(value))
+                    trial.duration = float(log_.samples[-1].t)
+            except Exception:  # scoring is a courtesy; never keep the server from starting
+                log.exception("could not score aborted trial %s", trial.id)
+            session.add(trial)
+        session.commit()
+        ids = [int(t.id) for t in stale if t.id is not None]
     if ids:
         log.warning("marked trials %s aborted (left running by an earlier server)", ids)
     return ids

@@ -225,7 +225,18 @@ class FakeFactory:
     def stack(self, config: Any, selector: str | None) -> FakeStack:
         from app.nav.commands import InvalidCommand
 
-        if config and "bogus" in config:
-            raise InvalidCommand(str(ConfigError("unknown section", field="bogus")))
+        if selector is not None and selector not in self.selectors():
+            raise InvalidCommand(f"unknown selector '{selector}'")
+        for key in config or {}:
+            if key not in (
+                "stack",
+                "perception",
+                "prediction",
+                "costmap",
+                "planner",
+                "controller",
+                "selection",
+            ):
+                raise InvalidCommand(str(ConfigError("unknown section", field=key)))
         self.stacks.append(FakeStack(selector))
         return self.stacks[-1]
