@@ -212,3 +212,10 @@ def test_registry_builds_the_planner_from_config_and_checks_parameters():
         PLANNERS.build({"plugin": "multipath", "search": "bfs"})
     with pytest.raises(ConfigError):
         PLANNERS.build({"plugin": "multipath", "min_candidates": 7})
+
+
+def test_a_goal_in_the_start_cell_gives_the_straight_step():
+    goal = np.array([0.02, 0.01])
+    (only,) = MultiPathPlanner().plan(costmap("open"), START, goal)
+    assert np.allclose(only.points, [START.xy, goal])
+    assert only.length == pytest.approx(np.hypot(0.02, 0.01))
