@@ -8,11 +8,20 @@ unmatched that were tracked in the previous frame (occluded people give low scor
 unconfirmed tracks (seen once) get the remaining high boxes; the rest of the high boxes
 start new tracks; lost tracks are kept ``track_buffer`` frames (the paper's 40) before
 removal, so an ID survives a short occlusion. One call of ``update`` is one camera frame.
+
+One stage is added for a robot at a 5 Hz camera rate, where boxes move far between frames
+(ego-motion, people walking across near the robot) and small far boxes give noisy IoUs:
+when the caller passes each box's registered map position (``det_xy``) and each track's
+predicted map position (``track_xy``), the high boxes and tracks still unmatched after the
+IoU stages are matched by map distance (Hungarian, gate ``xy_gate`` growing with the
+frames a track has been lost), in the spirit of 3D trackers (AB3DMOT). It also re-finds a
+lost track whose image box drifted away during an occlusion.
 """
 
 from __future__ import annotations
 
 import enum
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -24,6 +33,7 @@ from navcore.perception import kalman_box
 from navcore.perception.boxes import as_boxes, iou_matrix, xyah_to_xyxy, xyxy_to_xyah
 
 FloatArray = npt.NDArray[np.floating[Any]]
+IntArray = npt.NDArray[np.int64]
 
 
 class TrackState(enum.Enum):
@@ -51,6 +61,13 @@ class ByteTrackOptions:
     """camera frames a lost track is kept before it is removed"""
     fuse_score: bool = True
     """weight the IoU of the first association by the box score (ByteTrack's default)"""
+    xy_gate: float = 0.6
+    """3D association: largest map-frame distance between a box's registered position and
+    a track's predicted one, for a track seen in the previous frame [m]"""
+    xy_gate_per_frame: float = 0.08
+    """growth of that gate per frame the track has not been seen [m]"""
+    xy_gate_max: float = 1.5
+    """[m]"""
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.low_threshold <= self.high_threshold <= 1.0:
@@ -155,9 +172,18 @@ class ByteTracker:
             t.state = TrackState.TRACKED
             t.activated = True
 
-    def update(self, boxes: FloatArray, scores: FloatArray) -> list[TrackOutput]:
+    def update(
+        self,
+        boxes: FloatArray,
+        scores: FloatArray,
+        *,
+        det_xy: FloatArray | None = None,
+        track_xy: Mapping[int, FloatArray] | None = None,
+    ) -> list[TrackOutput]:
         """Associate one frame's (N, 4) boxes and (N,) scores.
 
+        det_xy: (N, 2) map positions of the boxes [m] (NaN where unknown); track_xy: track
+        id -> (2,) predicted map position now [m]. Both optional (the 3D stage is skipped).
         Returns every track matched to a box in this frame, new unconfirmed ones included
         (``confirmed`` False), ordered by track id.
         """
@@ -187,20 +213,27 @@ class ByteTracker:
         # 2nd association: low boxes against the still unmatched, previously tracked ones.
         r_tracked = [confirmed[i] for i in rest_t if confirmed[i].state == TrackState.TRACKED]
         iou = iou_matrix(np.array([t.box for t in r_tracked]).reshape(-1, 4), b[low])
-        pairs, rest_t2, _ = _assign(1.0 - iou, 1.0 - opts.match_iou_low)
+        pairs, _, _ = _assign(1.0 - iou, 1.0 - opts.match_iou_low)
         self._correct([(r_tracked[r], int(low[k])) for r, k in pairs], xyah, s)
-        for i in rest_t2:
-            r_tracked[i].state = TrackState.LOST
 
-        # Unconfirmed tracks (seen in one frame) take the remaining high boxes or die.
+        # Unconfirmed tracks (seen in one frame) take the remaining high boxes.
         iou = iou_matrix(np.array([t.box for t in unconfirmed]).reshape(-1, 4), b[high_left])
-        pairs, rest_u, rest_d = _assign(1.0 - iou, 1.0 - opts.match_iou_unconfirmed)
+        pairs, _, rest_d = _assign(1.0 - iou, 1.0 - opts.match_iou_unconfirmed)
         self._correct([(unconfirmed[r], int(high_left[k])) for r, k in pairs], xyah, s)
-        for i in rest_u:
-            unconfirmed[i].state = TrackState.REMOVED
+        high_left = high_left[rest_d]
+
+        # 3D stage: what is left, by map distance.
+        if det_xy is not None and track_xy is not None and len(high_left):
+            left = [t for t in self.tracks if t.det_index < 0 and t.track_id in track_xy]
+            high_left = self._associate_xy(left, high_left, det_xy, track_xy, xyah, s)
+        for t in self.tracks:
+            if t.det_index < 0 and t.state == TrackState.TRACKED:
+                t.state = TrackState.LOST
+            elif t.det_index < 0 and t.state == TrackState.NEW:
+                t.state = TrackState.REMOVED  # seen once, never again
 
         # New tracks from the high boxes nobody claimed.
-        fresh = [int(d) for d in high_left[rest_d] if s[d] >= opts.new_track_threshold]
+        fresh = [int(d) for d in high_left if s[d] >= opts.new_track_threshold]
         if fresh:
             mean, cov = kalman_box.initiate(xyah[fresh])
             for i, d in enumerate(fresh):
@@ -227,6 +260,30 @@ class ByteTracker:
             for t in self.tracks
             if t.state in (TrackState.TRACKED, TrackState.NEW) and t.det_index >= 0
         ]
+
+    def _associate_xy(
+        self,
+        tracks: list[Track],
+        dets: IntArray,
+        det_xy: FloatArray,
+        track_xy: Mapping[int, FloatArray],
+        xyah: FloatArray,
+        scores: FloatArray,
+    ) -> IntArray:
+        """Match tracks to boxes by map distance; returns the boxes left unmatched."""
+        o = self.options
+        pd = np.asarray(det_xy, dtype=np.float64).reshape(-1, 2)[dets]
+        known = np.all(np.isfinite(pd), axis=1)
+        if not tracks or not known.any():
+            return dets
+        pt = np.array([np.asarray(track_xy[t.track_id], dtype=np.float64) for t in tracks])
+        lost = np.array([self.frame_id - 1 - t.last_frame for t in tracks], dtype=np.float64)
+        gate = np.minimum(o.xy_gate + o.xy_gate_per_frame * np.maximum(lost, 0), o.xy_gate_max)
+        dist = np.linalg.norm(pt[:, None, :] - pd[None, :, :], axis=2)
+        cost = np.where(known[None, :], dist / gate[:, None], np.inf)
+        pairs, _, rest = _assign(np.nan_to_num(cost, posinf=1e9), 1.0)
+        self._correct([(tracks[r], int(dets[k])) for r, k in pairs], xyah, scores)
+        return dets[rest]
 
     @property
     def live_ids(self) -> set[int]:

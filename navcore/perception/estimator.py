@@ -1,11 +1,13 @@
 """People estimators: the paper's sensor pipeline and a ground-truth stand-in.
 
-"sensors" (the paper's human motion extraction): on each camera frame, detector boxes go
-through ByteTrack; the boxes of matched tracks get LiDAR depth (k-means registration, with
-each track's predicted depth as a prior) and odometry takes them into the map frame; the per-track history gives smoothed positions,
-velocities and fused facing (``states.py``). On ticks without a camera image the tracks
-are only propagated (constant velocity), so ``update`` returns states at the tick rate.
-Positions are stamped with the LiDAR time (``frame.stamp``), the source of the 3D position.
+"sensors" (the paper's human motion extraction): on each camera frame, the detector's
+boxes get LiDAR depth (k-means registration, with the predicted depth of a track that
+projects into the box as a prior) and odometry takes them into the map frame; ByteTrack
+associates the boxes with the tracks (its IoU stages, then map distance for what is left);
+each track's history gives smoothed positions, velocities and fused facing
+(``states.py``). On ticks without a camera image the tracks are only propagated (constant
+velocity), so ``update`` returns states at the tick rate. Positions are stamped with the
+LiDAR time (``frame.stamp``), the source of the 3D position.
 
 "ground_truth" builds the same ``HumanState`` s from the simulator's truth, for ablations:
 exact position and velocity, facing = body heading, z = elevation + ``z_fraction`` x body
@@ -55,6 +57,9 @@ class SensorsEstimatorOptions:
     """RegistrationOptions fields"""
     states: Mapping[str, Any] = field(default_factory=dict)
     """StateOptions fields"""
+    predict_time: float = 8.0
+    """tracks unobserved for up to this long take part in the 3D association and give
+    depth priors [s] (about ByteTrack's 40-frame buffer at 5 Hz)"""
 
 
 @PERCEPTION.register("sensors", options=SensorsEstimatorOptions)
@@ -112,44 +117,66 @@ class SensorsEstimator:
         self.last_detections = dets
         boxes = np.array([d.box for d in dets], dtype=np.float64).reshape(-1, 4)
         scores = np.array([d.score for d in dets], dtype=np.float64)
-        matched = self.tracker.update(boxes, scores)
-        self.last_tracks = matched
-        live = self.tracker.live_ids
-        self._confirmed = {t.track_id for t in self.tracker.tracks if t.activated} & live
-        self.builder.forget(live)
-        if not matched:
-            return
         T_map_robot = frame.odom.matrix4()
+        predicted = {
+            tid: hist.predict(frame.stamp)
+            for tid, hist in self.builder.tracks.items()
+            if hist.stamps and frame.stamp - hist.stamps[-1] <= self.options.predict_time
+        }
         reg = self.registrar.register(
             frame.points,
             frame.T_robot_lidar,
             camera,
-            boxes[[m.det_index for m in matched]],
+            boxes,
             T_map_robot,
-            prior_depth=self._prior_depth(matched, frame.stamp, camera, T_map_robot),
+            prior_depth=self._prior_depth(boxes, predicted, camera, T_map_robot),
         )
+        matched = self.tracker.update(
+            boxes,
+            scores,
+            det_xy=reg.p_map[:, :2],
+            track_xy={tid: p[:2] for tid, (p, _) in predicted.items()},
+        )
+        self.last_tracks = matched
+        live = self.tracker.live_ids
+        self._confirmed = {t.track_id for t in self.tracker.tracks if t.activated} & live
+        self.builder.forget(live)
         axis_yaw = optical_axis_yaw(camera, T_map_robot)
-        for i, m in enumerate(matched):
-            if not reg.ok[i]:
+        for m in matched:
+            if not reg.ok[m.det_index]:
                 continue
             det = dets[m.det_index]
             facing = None if det.facing is None else wrap_angle(det.facing + axis_yaw)
-            self.builder.observe(m.track_id, frame.stamp, reg.p_map[i], facing, det.facing_std)
+            self.builder.observe(
+                m.track_id, frame.stamp, reg.p_map[m.det_index], facing, det.facing_std
+            )
 
     def _prior_depth(
-        self, matched: list[TrackOutput], stamp: float, camera: CameraModel, T_map_robot: FloatArray
+        self,
+        boxes: FloatArray,
+        predicted: dict[int, tuple[FloatArray, float]],
+        camera: CameraModel,
+        T_map_robot: FloatArray,
     ) -> FloatArray:
-        """(M,) each matched track's predicted depth of its body surface along the optical
-        axis [m] (NaN for tracks without a current state)."""
-        prior = np.full(len(matched), np.nan)
+        """(M,) a prior body-surface depth along the optical axis for each box [m]: that of
+        the track whose predicted position projects inside the box's columns, nearest its
+        centre (NaN where none does)."""
+        prior = np.full(len(boxes), np.nan)
+        if not predicted or not len(boxes):
+            return prior
+        p_map = np.array([p for p, _ in predicted.values()])
         T_cam_map = invert_transform(T_map_robot @ camera.T_robot_camera)
-        offset = self.registrar.options.offset
-        for i, m in enumerate(matched):
-            hist = self.builder.tracks.get(m.track_id)
-            state = hist.state(m.track_id, stamp) if hist is not None else None
-            if state is not None:
-                p = transform_points(T_cam_map, np.array([[*state.position, state.z]]))[0]
-                prior[i] = p[2] - offset
+        uv, front = camera.project_unclipped(transform_points(T_cam_map, p_map))
+        z = transform_points(T_cam_map, p_map)[:, 2]
+        if not front.any():
+            return prior
+        u, z = uv[front, 0], z[front]
+        cu = (boxes[:, 0] + boxes[:, 2]) / 2
+        inside = (u[None, :] >= boxes[:, None, 0]) & (u[None, :] <= boxes[:, None, 2])
+        gap = np.where(inside, np.abs(u[None, :] - cu[:, None]), np.inf)
+        best = np.argmin(gap, axis=1)
+        has = np.isfinite(gap[np.arange(len(boxes)), best])
+        prior[has] = z[best[has]] - self.registrar.options.offset
         return prior
 
 

@@ -174,6 +174,15 @@ class TrackHistory:
         pos[2] = float(p[:, 2].mean())
         return pos, slope, 1.0 / n + tm * tm / s, True
 
+    def predict(self, now: float, max_extrapolation: float = 1.0) -> tuple[FloatArray, float]:
+        """(3,) predicted position at ``now`` [m] (constant velocity, extrapolated at most
+        ``max_extrapolation`` seconds) and the time since the latest observation [s]."""
+        pos, vel, _, _ = self.fit()
+        age = max(now - self.stamps[-1], 0.0)
+        out = pos.copy()
+        out[:2] += vel * min(age, max_extrapolation)
+        return out, age
+
     def state(self, track_id: int, now: float) -> HumanState | None:
         """The track's state propagated to ``now``; None once unobserved for hold_time."""
         o = self.options
