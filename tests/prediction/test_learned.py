@@ -1,0 +1,129 @@
+"""The learned predictor with the shipped weights: loading, outputs, seeds, and beating CV."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from navcore.errors import ConfigError, MissingDependency
+from navcore.prediction import (
+    DEFAULT_WEIGHTS,
+    PREDICTORS,
+    AgentState,
+    LearnedOptions,
+    LearnedPredictor,
+    load_model,
+)
+from navcore.prediction.evaluation import evaluate, people_at
+from navcore.prediction.learned import save_checkpoint
+from navcore.prediction.model import ModelConfig, TrajectoryModel
+from navcore.types import HumanState
+from navcore.world.crowd import generate_episodes
+
+HELD_OUT = range(900_000, 900_003)  # disjoint from training (0..) and the script's held-out sets
+
+
+@pytest.fixture(scope="module")
+def episodes():
+    return generate_episodes(HELD_OUT)
+
+
+def test_shipped_weights_exist_and_are_small() -> None:
+    assert DEFAULT_WEIGHTS.is_file()
+    assert DEFAULT_WEIGHTS.stat().st_size < 3_000_000
+    assert DEFAULT_WEIGHTS.with_suffix(".json").is_file()
+
+
+def test_predicts_finite_samples_of_the_right_shape(episodes) -> None:
+    people, robot = people_at(episodes[0], 100)
+    still = HumanState(
+        id=99, position=np.array([1.0, 2.0]), velocity=np.zeros(2), stamp=10.0, dynamic=False
+    )
+    pred = PREDICTORS.build("learned").predict([*people, still], robot=robot, stamp=10.0)
+    n = len(people) + 1
+    assert pred.samples.shape == (n, 20, 6, 2) and pred.samples.dtype == np.float32
+    assert np.isfinite(pred.samples).all()
+    assert pred.ids[-1] == 99 and pred.dt == pytest.approx(0.4)
+    np.testing.assert_array_equal(pred.samples[-1], np.broadcast_to([1.0, 2.0], (20, 6, 2)))
+    # Futures start near the current position and the samples differ from each other.
+    first = np.linalg.norm(pred.samples[:-1, :, 0] - pred.current[:-1, None], axis=-1)
+    assert first.max() < 1.5
+    assert pred.samples[:-1, :, -1].std(axis=1).mean() > 0.05
+
+
+def test_same_seed_same_samples(episodes) -> None:
+    people, robot = people_at(episodes[1], 80)
+    a = PREDICTORS.build({"plugin": "learned", "seed": 2}).predict(people, robot=robot)
+    b = PREDICTORS.build({"plugin": "learned", "seed": 2}).predict(people, robot=robot)
+    c = PREDICTORS.build({"plugin": "learned", "seed": 3}).predict(people, robot=robot)
+    np.testing.assert_array_equal(a.samples, b.samples)
+    assert not np.array_equal(a.samples, c.samples)
+
+
+def test_the_robot_is_one_of_the_agents_it_attends_to() -> None:
+    stamps = np.arange(0.0, 3.01, 0.1)
+    hist = np.c_[1.2 * stamps, np.zeros_like(stamps)]  # walking +x at 1.2 m/s
+    person = HumanState(
+        id=0,
+        position=hist[-1],
+        velocity=np.array([1.2, 0.0]),
+        stamp=3.0,
+        dynamic=True,
+        history=hist,
+        history_stamps=stamps,
+    )
+    p = LearnedPredictor(LearnedOptions(num_samples=200))
+    alone = p.predict([person])
+    p.reset()
+    robot = AgentState(position=hist[-1] + [1.5, 0.0], velocity=np.array([-0.6, 0.0]))
+    facing_robot = p.predict([person], robot=robot)
+    # Heading into a robot coming the other way: the person's futures change.
+    moved = np.abs(alone.samples.mean(axis=1) - facing_robot.samples.mean(axis=1)).max()
+    assert moved > 0.05
+
+
+def test_beats_constant_velocity_on_held_out_episodes(episodes) -> None:
+    learned = evaluate(PREDICTORS.build("learned"), episodes)
+    cv = evaluate(PREDICTORS.build("constant_velocity"), episodes)
+    assert learned.count == cv.count > 200
+    assert learned.ade < cv.ade and learned.fde < cv.fde
+
+
+def test_shorter_horizon_and_too_long_horizon() -> None:
+    p = PREDICTORS.build({"plugin": "learned", "horizon": 1.2, "num_samples": 5})
+    still = HumanState(
+        id=1, position=np.zeros(2), velocity=np.array([0.5, 0.0]), stamp=0.0, dynamic=True
+    )
+    assert p.predict([still]).samples.shape == (1, 5, 3, 2)
+    with pytest.raises(ConfigError):
+        PREDICTORS.build({"plugin": "learned", "horizon": 3.2})
+
+
+def test_missing_weights_name_the_file(tmp_path: Path) -> None:
+    missing = tmp_path / "nothing_here.pt"
+    with pytest.raises(MissingDependency, match=re.escape(str(missing))):
+        PREDICTORS.build({"plugin": "learned", "weights": str(missing)})
+
+
+def test_incompatible_weights_name_the_file(tmp_path: Path) -> None:
+    garbage = tmp_path / "garbage.pt"
+    garbage.write_bytes(b"not a checkpoint")
+    with pytest.raises(ConfigError, match=re.escape(str(garbage))):
+        load_model(garbage)
+    other = tmp_path / "other.pt"
+    torch.save({"state_dict": {}}, other)
+    with pytest.raises(ConfigError, match=re.escape(str(other))):
+        load_model(other)
+    # Right format, wrong shapes: a checkpoint whose config disagrees with its tensors.
+    model = TrajectoryModel(ModelConfig(ego_dim=39, neighbour_dim=7, hidden=32, heads=4))
+    wrong = tmp_path / "wrong_shapes.pt"
+    save_checkpoint(model, wrong)
+    ckpt = torch.load(wrong, weights_only=True)
+    ckpt["config"]["hidden"] = 64
+    torch.save(ckpt, wrong)
+    with pytest.raises(ConfigError, match=re.escape(str(wrong))):
+        load_model(wrong)
