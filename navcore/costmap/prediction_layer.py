@@ -89,12 +89,19 @@ def prediction_layer(
     if not keep.any():
         return np.zeros((h, w), dtype=np.float32)
     idx = fr[keep].astype(np.int64) * w + fc[keep].astype(np.int64)
-    density = np.bincount(idx, weights=weights[keep], minlength=h * w).astype(np.float32)
-    density = density.reshape(h, w)
+    counts = np.bincount(idx, weights=weights[keep], minlength=h * w)
+    density: FloatArray = counts.astype(np.float32).reshape(h, w)
     sigma_cells = sigma * inv
     if sigma_cells > 0.0:
-        density = cv2.GaussianBlur(
-            density, (0, 0), sigmaX=sigma_cells, sigmaY=sigma_cells, borderType=cv2.BORDER_CONSTANT
+        density = np.asarray(
+            cv2.GaussianBlur(
+                density,
+                (0, 0),
+                sigmaX=sigma_cells,
+                sigmaY=sigma_cells,
+                borderType=cv2.BORDER_CONSTANT,
+            ),
+            dtype=np.float32,
         )
         ref = weight_first / (2.0 * math.pi * sigma_cells**2)
     else:
