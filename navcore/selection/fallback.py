@@ -56,6 +56,12 @@ class FallbackSelector:
             )
         raise SelectorUnavailable("every selector failed: " + "; ".join(reasons))
 
+    def reset(self) -> None:
+        for s in (self.primary, *self.fallbacks):
+            reset = getattr(s, "reset", None)
+            if callable(reset):
+                reset()
+
     def close(self) -> None:
         for s in (self.primary, *self.fallbacks):
             close = getattr(s, "close", None)

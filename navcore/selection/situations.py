@@ -34,8 +34,9 @@ from navcore.types import FloatArray, HumanState, wrap_angle
 
 @dataclass(frozen=True)
 class SituationOptions:
-    static_speed: float = 0.3
-    """people slower than this are standing [m/s]"""
+    static_speed: float = 0.5
+    """people slower than this are standing [m/s] (tracked velocities of standing people are
+    noisy; walkers move at about 1 m/s)"""
     facing_max_std: float = 1.0
     """a facing less certain than this is treated as unknown [rad]"""
     face_tolerance: float = math.radians(35.0)

@@ -14,11 +14,16 @@ zone is integrated along the path. The cost of a candidate is
   + length_weight * (length - shortest length)
   - stickiness   (for the candidate that continues the last selection)
 
+Zones of standing people are remembered for ``memory`` seconds (tracks flicker and the
+people leave the camera's view as the robot nears them), so the selector keeps a little
+state; it forgets when the stamps go backwards (a new run).
+
 and, like a VLM, it explains its choice in one sentence and describes every path.
 """
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass
 
 import numpy as np
@@ -50,12 +55,21 @@ class SocialOptions(SituationOptions):
     person_radius: float = 0.2
     personal_weight: float = 2.0
     """cost per metre driven touching a person's personal space"""
-    contact_weight: float = 30.0
+    contact_weight: float = 100.0
     """cost per metre driven with the footprint's side on a person's body"""
     length_weight: float = 1.0
     """cost per metre of extra length"""
-    stickiness: float = 0.3
-    """cost bonus for the candidate that continues the last selection"""
+    stickiness: float = 1.0
+    """cost bonus for the candidate that continues the last selection (keeps the choice
+    from flipping between near-equal detours as the candidates are replanned)"""
+    stick_horizon: float = 5.0
+    """how much of each candidate is compared with the last selection [m]"""
+    memory: float = 4.0
+    """zones of standing people are remembered this long after they were last inferred,
+    so a situation that leaves the camera's view as the robot nears it still counts [s];
+    0 forgets at once"""
+    merge_distance: float = 0.4
+    """zones of the same kind whose centres are this close are one situation [m]"""
     mention: float = 0.05
     """an intrusion below this many metres goes unmentioned [m]"""
 
@@ -84,6 +98,25 @@ def _paths(labels: list[int]) -> str:
     if len(labels) == 1:
         return f"path {labels[0]}"
     return "paths " + ", ".join(map(str, labels[:-1])) + f" and {labels[-1]}"
+
+
+_FAMILY = {"line-of-sight": "conversation"}  # a facing pair either way
+
+
+def _same(a: InferredZone, b: InferredZone, distance: float) -> bool:
+    """Whether two zones are the same situation (same kind, centres close)."""
+    if _FAMILY.get(a.kind, a.kind) != _FAMILY.get(b.kind, b.kind):
+        return False
+    return bool(np.linalg.norm(a.polygon.mean(axis=0) - b.polygon.mean(axis=0)) <= distance)
+
+
+def _dedupe(zones: tuple[InferredZone, ...], distance: float) -> tuple[InferredZone, ...]:
+    """Zones with duplicates (e.g. from a duplicated track) removed, first kept."""
+    out: list[InferredZone] = []
+    for z in zones:
+        if not any(_same(z, k, distance) for k in out):
+            out.append(z)
+    return tuple(out)
 
 
 def _zone_depths(points: FloatArray, polygons: list[FloatArray]) -> FloatArray:
@@ -119,11 +152,41 @@ class SocialSelector:
 
     def __init__(self, options: SocialOptions | None = None) -> None:
         self.options = options or SocialOptions()
+        self._memory: list[tuple[float, InferredZone]] = []
+        self._last_stamp = -np.inf
+        self._lock = threading.Lock()
+
+    def reset(self) -> None:
+        """Forget remembered zones."""
+        with self._lock:
+            self._memory = []
+            self._last_stamp = -np.inf
+
+    def zones(self, request: SelectionRequest) -> tuple[InferredZone, ...]:
+        """The zones inferred from ``request.people`` plus the remembered ones."""
+        o = self.options
+        fresh = _dedupe(infer_zones(request.people, o), o.merge_distance)
+        if o.memory <= 0:
+            return fresh
+        stamp = request.stamp
+        with self._lock:
+            if stamp < self._last_stamp - 1e-9:
+                self._memory = []
+            self._last_stamp = stamp
+            kept = [
+                (s, z)
+                for s, z in self._memory
+                if 0.0 <= stamp - s <= o.memory
+                and not any(_same(z, f, o.merge_distance) for f in fresh)
+            ]
+            standing = [(stamp, z) for z in fresh if not np.any(z.velocity != 0.0)]
+            self._memory = standing + kept
+        return fresh + tuple(z for _, z in kept)
 
     def scores(self, request: SelectionRequest) -> SocialScores:
         o = self.options
         cands = request.candidates
-        zones = infer_zones(request.people, o)
+        zones = self.zones(request)
         samples = [sample_path(c.points, o.spacing) for c in cands]
         counts = [len(s.xy) for s in samples]
         xy = np.vstack([s.xy for s in samples])
@@ -169,7 +232,7 @@ class SocialSelector:
             + o.length_weight * (lengths - lengths.min())
         )
         if request.recent and o.stickiness > 0:
-            k = self._continuing(request, samples)
+            k = self._continuing(request, samples, o.stick_horizon)
             if k is not None:
                 total[k] -= o.stickiness
         return SocialScores(
@@ -177,13 +240,17 @@ class SocialSelector:
         )
 
     @staticmethod
-    def _continuing(request: SelectionRequest, samples: list) -> int | None:
-        """The candidate within 0.5 m (on average) of the last selected path, if any."""
+    def _continuing(request: SelectionRequest, samples: list, horizon: float) -> int | None:
+        """The candidate whose first ``horizon`` metres stay within 0.5 m (on average) of
+        the last selected path, if any."""
         ref = np.asarray(request.recent[-1].path, dtype=np.float64).reshape(-1, 2)
         if len(ref) < 2:
             return None
         segs = np.stack([ref[:-1], ref[1:]], axis=1)
-        mean = [float(point_segment_distance(s.xy, segs).min(axis=1).mean()) for s in samples]
+        mean = [
+            float(point_segment_distance(s.xy[s.s <= horizon], segs).min(axis=1).mean())
+            for s in samples
+        ]
         k = int(np.argmin(mean))
         return k if mean[k] < 0.5 else None
 

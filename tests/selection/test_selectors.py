@@ -13,6 +13,7 @@ from navcore.selection import (
     SELECTORS,
     OracleSelector,
     ShortestSelector,
+    SocialOptions,
     SocialSelector,
     infer_zones,
 )
@@ -179,6 +180,31 @@ def test_social_without_people_takes_the_shortest() -> None:
     cands = candidates(2.0, 0.3, -1.0)
     sel = SocialSelector().select(request(cands))
     assert sel.index == 1 and "nobody is near it" in sel.rationale
+
+
+def test_social_remembers_a_situation_that_left_the_view() -> None:
+    cands = candidates(2.3, 0.0, -2.3)
+    social = SocialSelector()
+    seen = social.select(request(cands, facing_pair(DOWN, UP), stamp=1.0))
+    assert seen.index != 1
+    # The photographer is no longer perceived (out of the camera's view): still avoided.
+    only_model = [person(2, 6.0, -1.0, UP)]
+    later = social.select(request(cands, only_model, stamp=3.0))
+    assert later.index != 1 and "conversation between persons 1 and 2" in later.rationale
+    assert social.select(request(cands, only_model, stamp=9.0)).index == 1  # forgotten
+    social.select(request(cands, facing_pair(DOWN, UP), stamp=10.0))
+    assert social.select(request(cands, only_model, stamp=0.5)).index == 1  # a new run
+    forgetful = SocialSelector(SocialOptions(memory=0.0))
+    forgetful.select(request(cands, facing_pair(DOWN, UP), stamp=1.0))
+    assert forgetful.select(request(cands, only_model, stamp=1.5)).index == 1
+
+
+def test_a_duplicated_track_makes_one_situation() -> None:
+    cands = candidates(2.3, 0.0, -2.3)
+    people = [*facing_pair(DOWN, UP), person(7, 6.05, 1.02, DOWN)]  # a ghost of person 1
+    social = SocialSelector()
+    assert len(social.zones(request(cands, people))) == 1
+    assert social.select(request(cands, people)).rationale.count("conversation") == 2
 
 
 def test_social_sticks_with_the_last_choice_between_equals() -> None:
