@@ -21,6 +21,7 @@ from navcore.types import FloatArray
 SHIFT = 3  # sub-pixel bits for OpenCV drawing
 SCALE = 1 << SHIFT
 Color = tuple[int, int, int]
+Point = Sequence[float] | FloatArray
 
 
 class Canvas:
@@ -108,8 +109,8 @@ class Canvas:
 
     def line(
         self,
-        a: Sequence[float],
-        b: Sequence[float],
+        a: Point,
+        b: Point,
         width: float,
         color: Color,
         oid: int | None,
@@ -135,7 +136,7 @@ class Canvas:
 
     def circle(
         self,
-        c: Sequence[float],
+        c: Point,
         radius: float,
         color: Color,
         oid: int | None,

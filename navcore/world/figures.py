@@ -115,11 +115,20 @@ def _to_map(person: TruePerson, local: FloatArray) -> FloatArray:
     )
 
 
-_TORSO = np.array([[x, y, z] for x in (-0.1, 0.1) for y in (-0.19, 0.19) for z in (0.86, 1.46)])
+# Torso outline: hips narrower than the shoulders, rounded shoulders; depth +-0.1 m.
+_TORSO = np.array(
+    [
+        [x, y, z]
+        for x in (-0.1, 0.1)
+        for y, z in ((-0.16, 0.86), (0.16, 0.86), (-0.2, 1.38), (0.2, 1.38), (-0.15, 1.47),
+                     (0.15, 1.47))
+    ]
+)  # fmt: skip
 # Offsets from the head centre: face and hair centres, eyes, nose, mouth.
 _HEAD = np.array([[0.03, 0.0, 0.0], [-0.035, 0.0, 0.015], [0.095, 0.04, 0.02],
                   [0.095, -0.04, 0.02], [0.11, 0.0, -0.015], [0.1, 0.0, -0.055]])  # fmt: skip
 _N = len(_NAMES)
+_NT = len(_TORSO)
 
 
 def draw_person(
@@ -136,7 +145,7 @@ def draw_person(
         return
     uv_arr = view.uv(pc)
     lo, hi = uv_arr.min(axis=0), uv_arr.max(axis=0)
-    chest = float(z[_N : _N + 8].mean())
+    chest = float(z[_N : _N + _NT].mean())
     px = person.height / 1.7 * view.cam.fx / chest  # pixels per metre at the chest
     oid = canvas.billboard_id(chest)
     pad = 0.15 * px
@@ -145,8 +154,8 @@ def draw_person(
     uv = uv_arr.tolist()
     P = dict(zip(_NAMES, uv[:_N], strict=True))
     Z = dict(zip(_NAMES, z[:_N].tolist(), strict=True))
-    face_uv, hair_uv, eye_l, eye_r, nose, mouth = uv[_N + 8 :]
-    face_z, hair_z, eye_lz, eye_rz = z[_N + 8 : _N + 12].tolist()
+    face_uv, hair_uv, eye_l, eye_r, nose, mouth = uv[_N + _NT :]
+    face_z, hair_z, eye_lz, eye_rz = z[_N + _NT : _N + _NT + 4].tolist()
     shade = view.shade  # with no normal: the fog only
     shirt_c = shade(shirt or SHIRTS[pid % len(SHIRTS)], None, chest)
     trousers = shade(TROUSERS[pid % len(TROUSERS)], None, chest)
@@ -175,7 +184,7 @@ def draw_person(
             if sd == "r":
                 _held(canvas, person.activity, P["ha_r"], px)
         elif what == 4:
-            hull = cv2.convexHull(uv_arr[_N : _N + 8].astype(np.float32)).reshape(-1, 2)
+            hull = cv2.convexHull(uv_arr[_N : _N + _NT].astype(np.float32)).reshape(-1, 2)
             canvas.polygon(hull.astype(np.float64), shirt_c, oid, track=False)
         else:
             line(P["neck"], P["head"], 0.08 * px, skin, oid, track=False)

@@ -41,7 +41,7 @@ class BehaviourOptions:
     """how long a braked person waits before stepping aside [s]"""
     turn_rate: float = 3.0
     """largest body turning rate [rad/s]"""
-    arrive_tolerance: float = 0.05
+    arrive_tolerance: float = 1e-3
     """a waypoint is reached within this distance [m]"""
 
 
@@ -66,7 +66,7 @@ class _Mover:
         self.react = react
         self.factor = 1.0  # share of the walking speed currently used
         self.waited = 0.0
-        self.vel = np.zeros(2)
+        self.vel: FloatArray = np.zeros(2)
         self.done = not self.path
         self.away = np.zeros(2)  # unit direction of the current side-step
 
@@ -135,9 +135,9 @@ class People:
         self._slot: list[float] = []  # per person: offset to the group's left [m]
         group_mover: dict[str, int] = {}
         for g in scenario.groups:
-            wps = [tuple(w) for w in g.waypoints]
+            wps = [(float(w[0]), float(w[1])) for w in g.waypoints]
             h = math.atan2(wps[1][1] - wps[0][1], wps[1][0] - wps[0][0])
-            path = wps[1:] + ([wps[0]] if g.at_end == "loop" else [])
+            path: list[tuple[float, float]] = wps[1:] + ([wps[0]] if g.at_end == "loop" else [])
             group_mover[g.id] = len(self._movers)
             self._movers.append(
                 _Mover(np.array(wps[0]), h, path, g.speed, g.at_end == "loop", g.react)
@@ -154,12 +154,13 @@ class People:
             start = np.array(p.position, dtype=np.float64)
             if p.jitter > 0:
                 start = start + rng.normal(0.0, p.jitter, size=2)
-            wps = [tuple(w) for w in p.waypoints]
+            wps = [(float(w[0]), float(w[1])) for w in p.waypoints]
             if p.heading is not None:
                 h = p.heading
             else:
                 h = math.atan2(wps[0][1] - start[1], wps[0][0] - start[0])
-            path = wps + ([tuple(start)] if (p.at_end == "loop" and wps) else [])
+            back = [(float(start[0]), float(start[1]))] if (p.at_end == "loop" and wps) else []
+            path = wps + back
             self._owner.append(len(self._movers))
             self._slot.append(0.0)
             self._movers.append(_Mover(start, h, path, p.speed, p.at_end == "loop", p.react))

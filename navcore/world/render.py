@@ -18,6 +18,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from navcore.errors import ConfigError
 from navcore.perception.camera import PinholeCamera, camera_mount, invert_transform
@@ -232,7 +233,7 @@ def _split_walls(scene: Scene, panel: float) -> _Panels:
     )
 
 
-def _clip_rods(view: View, pc: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+def _clip_rods(view: View, pc: FloatArray) -> tuple[FloatArray, FloatArray, npt.NDArray[np.bool_]]:
     """(..., 2, 3) camera-frame rods -> pixels (..., 2, 2), mean depth (...), visible (...)."""
     a, b = pc[..., 0, :], pc[..., 1, :]
     near = view.near
@@ -365,7 +366,9 @@ class Renderer:
         n = n * np.where(facing == 0, 1.0, facing)[:, None]
         k = 0.62 + 0.38 * np.maximum(n @ LIGHT, 0.0)
         base = np.where(P.glass[idx, None], GLASS_COLOR, WALL_COLOR) * k[:, None]
-        fog = (1.0 - np.exp(-dist / self.options.fog))[:, None] if self.options.fog > 0 else 0.0
+        fog = np.zeros((len(idx), 1))
+        if self.options.fog > 0:
+            fog = (1.0 - np.exp(-dist / self.options.fog))[:, None]
         colors = np.clip(base * (1 - fog) + FOG * fog, 0, 255).astype(int)
         rod_uv, rod_z, rod_ok = _clip_rods(view, view.to_cam(P.rods[idx]))
         rod_px = P.rod_width[idx] * self.camera.fx / np.maximum(rod_z, view.near)
@@ -378,7 +381,7 @@ class Renderer:
             plane = plane_coefficients(pc[first])
             wall_ids[int(w)] = canvas.new_id(plane) if plane is not None else None
         alpha = self.options.glass_alpha
-        near_ok = (z[idx] >= view.near).all(axis=1)
+        near_ok = np.asarray((z[idx] >= view.near).all(axis=1), dtype=bool)
         uv_all = view.uv(np.where(near_ok[:, None, None], pc[idx], 1.0))
         items = []
         for j, i in enumerate(idx):

@@ -100,6 +100,16 @@ class RobotBase:
         )
         return pose, v, vy, w
 
+    def along(self, v: float, vy: float, w: float, dt: float, fraction: float) -> Pose2D:
+        """The pose after ``fraction`` of a step toward the velocity (v, vy, w)."""
+        return integrate(
+            self.pose,
+            0.5 * (self.v + v),
+            0.5 * (self.vy + vy),
+            0.5 * (self.w + w),
+            fraction * dt,
+        )
+
     def accept(self, pose: Pose2D, v: float, vy: float, w: float) -> None:
         self.pose, self.v, self.vy, self.w = pose, v, vy, w
 

@@ -17,6 +17,7 @@ from dataclasses import dataclass, field, fields
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from navcore.errors import ConfigError
 from navcore.metrics.episode import EpisodeHeader, EpisodeSample
@@ -31,6 +32,8 @@ from navcore.world.robot import Odometry, OdometryOptions, RobotBase, RobotOptio
 from navcore.world.scene import ContactKey, Scene, footprint_point_distance
 from navcore.world.schema import Scenario
 from navcore.world.zones import zones_at
+
+CONTACT = 0.002  # [m] closer than this counts as touching (the robot stops against things)
 
 _NESTED = {
     "lidar": LidarOptions,
@@ -162,13 +165,21 @@ class Simulator:
         pose, v, vy, w = self.robot.propose(command, dt)
         blocked = self._blocking_contacts(pose)
         if blocked:
-            self.robot.block()
+            # Move as far as the obstacle lets it, then stand still against it.
+            lo, hi = 0.0, 1.0
+            for _ in range(10):
+                mid = 0.5 * (lo + hi)
+                if self._blocking_contacts(self.robot.along(v, vy, w, dt, mid)):
+                    hi = mid
+                else:
+                    lo = mid
+            self.robot.accept(self.robot.along(v, vy, w, dt, lo), 0.0, 0.0, 0.0)
             v = vy = w = 0.0
         else:
             self.robot.accept(pose, v, vy, w)
         self.people.step(dt, self.robot.pose, v, w)
         self._truth = None
-        touching = set(blocked) | set(self._person_contacts(self.robot.pose))
+        touching = set(blocked) | set(self._touching(self.robot.pose))
         self.collisions += len(touching - self._contacts)
         self._contacts = touching
         self._collision_now = bool(touching)
@@ -184,7 +195,7 @@ class Simulator:
         return frame, float(reward), terminated, truncated, info
 
     # -- contacts --------------------------------------------------------------------------
-    def _person_gaps(self, pose: Pose2D) -> tuple[FloatArray, FloatArray]:
+    def _person_gaps(self, pose: Pose2D) -> tuple[FloatArray, npt.NDArray[np.bool_]]:
         """Footprint-to-body gaps (N,) [m] and which people the robot can touch (N,)."""
         o = self.config.robot
         specs = self.people.specs
@@ -197,9 +208,18 @@ class Simulator:
         reachable = np.array([p.elevation < o.height for p in specs])
         return d - radii, reachable
 
-    def _person_contacts(self, pose: Pose2D) -> list[ContactKey]:
+    def _touching(self, pose: Pose2D) -> list[ContactKey]:
+        """What the robot is in contact with (within ``CONTACT`` [m]) at a pose."""
+        o = self.config.robot
+        e = 2.0 * CONTACT
+        out = self.scene.static_contacts(
+            pose.x, pose.y, pose.theta, o.length + e, o.width + e, o.height
+        )
         gaps, reach = self._person_gaps(pose)
-        return [("person", str(self.people.ids[i])) for i in np.flatnonzero((gaps <= 0) & reach)]
+        out += [
+            ("person", str(self.people.ids[i])) for i in np.flatnonzero((gaps <= CONTACT) & reach)
+        ]
+        return out
 
     def _blocking_contacts(self, pose: Pose2D) -> list[ContactKey]:
         o = self.config.robot
@@ -238,7 +258,8 @@ class Simulator:
 
     def render_camera(self) -> tuple[np.ndarray, np.ndarray]:
         """(H, W, 3) uint8 RGB and (H, W) float32 depth [m] at the current state."""
-        return self.renderer.render(self.robot.pose, self.people.truth(), self.people.phases)
+        phases = self.people.phases.tolist()
+        return self.renderer.render(self.robot.pose, self.people.truth(), phases)
 
     def _sense(self, *, camera: bool) -> SensorFrame:
         points = self.scan()

@@ -1,0 +1,88 @@
+"""The camera: depth from the scene geometry at known pixels, people and glass in the image."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+
+from navcore.world import Simulator, parse_scenario
+from navcore.world.render import CameraOptions
+from tests.world.conftest import corridor
+
+
+def render(**extra: Any) -> tuple[np.ndarray, np.ndarray, Simulator]:
+    sim = Simulator(parse_scenario(corridor(**extra)), {"camera_rate": 5.0}, seed=0)
+    frame, _ = sim.reset(seed=0)
+    assert frame.image is not None and frame.depth is not None
+    return frame.image, frame.depth, sim
+
+
+FRONT = {"from": [5.0, -3.0], "to": [5.0, 3.0], "height": 3.0}
+
+
+def test_depth_of_a_wall_ahead_the_side_wall_the_floor_and_the_sky() -> None:
+    _, depth, sim = render(walls=[*corridor()["walls"], FRONT])
+    cam = sim.camera
+    assert (cam.width, cam.height) == (640, 480) and cam.fx == pytest.approx(320.0)
+    assert depth.dtype == np.float32 and depth.shape == (480, 640)
+    # A wall square to the optical axis: the same depth at every pixel on it (camera 0.3 m
+    # ahead of the robot centre, wall at x = 5 m).
+    assert depth[240, 320] == pytest.approx(4.7, abs=1e-4)
+    assert depth[200, 400] == pytest.approx(4.7, abs=1e-4)
+    # The left wall (y = 4 m), seen through pixel column 10: z = 4 / |x'|.
+    x_n = (10 - cam.cx) / cam.fx
+    assert depth[240, 10] == pytest.approx(4.0 / -x_n, rel=1e-4)
+    # The floor 1 m below the camera, pixel row 400 (y' = 0.5): z = 2 m.
+    assert depth[400, 320] == pytest.approx(2.0, rel=1e-4)
+    # Above every wall: nothing.
+    assert np.isinf(depth[5, 320])
+
+
+def test_person_is_drawn_at_their_distance_in_their_shirt() -> None:
+    person = {"id": 1, "activity": "standing", "position": [3.0, 0.0], "heading_deg": 180,
+              "shirt": [200, 40, 40]}  # fmt: skip
+    img, depth, _ = render(people=[person])
+    # The chest (1.15 m up) is 0.15 m above the camera axis at 2.7 m: row 240 - 17.8.
+    v = round(240 - 0.15 / 2.7 * 320)
+    assert depth[v, 320] == pytest.approx(2.7, abs=0.15)
+    r, g, b = (int(c) for c in img[v, 320])
+    assert r > 150 and g < 80 and b < 80
+    empty, _, _ = render()
+    assert not np.array_equal(img, empty)
+
+
+def test_glass_is_translucent_and_has_depth() -> None:
+    glass = {**FRONT, "glass": True}
+    behind = {"id": 1, "activity": "standing", "position": [7.0, 0.0], "heading_deg": 180,
+              "shirt": [200, 40, 40]}  # fmt: skip
+    img, depth, _ = render(walls=[*corridor()["walls"], glass], people=[behind])
+    clear, _, _ = render(walls=[*corridor()["walls"], glass])
+    v, u = round(240 - 0.15 / 6.7 * 320), 312  # the chest, beside the mullion at u = 320
+    assert depth[v, u] == pytest.approx(4.7, abs=1e-4)  # the pane itself
+    # The red shirt shows through the pane (tinted), unlike the empty pane.
+    seen, pane = img[v, u].astype(int), clear[v, u].astype(int)
+    assert seen[0] > pane[0] + 20 and seen[1] < pane[1] - 40
+    assert seen[1] > 40 + 30  # but tinted by the glass, not the bare shirt
+
+
+def test_camera_mount_is_configurable() -> None:
+    doc = parse_scenario(corridor(walls=[*corridor()["walls"], FRONT]))
+    sim = Simulator(doc, {"camera": {"mount_height": 1.5, "forward": 0.0, "hfov": 60.0}})
+    _, depth = sim.render_camera()
+    assert depth[240, 320] == pytest.approx(5.0, abs=1e-4)
+    assert sim.camera.fx == pytest.approx(320 / np.tan(np.radians(30)))
+    assert CameraOptions().camera().T_robot_camera[2, 3] == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("name", ["wiping-glass-wall", "walking-talk", "photography", "queuing"])
+def test_scenario_frames_show_people_and_repeat_exactly(name: str) -> None:
+    sim = Simulator(name, seed=3)
+    a, da = sim.render_camera()
+    b, db = sim.render_camera()
+    assert a.dtype == np.uint8 and a.shape == (480, 640, 3)
+    assert np.array_equal(a, b) and np.array_equal(da, db)
+    # Every scenario's social situation is in view from the start, about 7 m ahead.
+    near = np.isfinite(da) & (da > 4.0) & (da < 10.0)
+    assert near[150:330, 100:540].mean() > 0.02
