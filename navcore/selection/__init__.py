@@ -15,8 +15,6 @@ from navcore.selection.drawing import (
     depth_overlay,
     draw_candidates,
     layout_candidates,
-    project_path,
-    project_paths,
 )
 from navcore.selection.encoding import (
     decode_data_url,
@@ -33,6 +31,7 @@ from navcore.selection.fallback import (
 )
 from navcore.selection.oracle import OracleOptions, OracleSelector
 from navcore.selection.parser import ParsedAnswer, parse_answer
+from navcore.selection.projection import project_path, project_paths
 from navcore.selection.prompts import ANSWER_KEYS, answer_schema, load_prompt, render_prompt
 from navcore.selection.situations import InferredZone, SituationOptions, infer_zones
 from navcore.selection.social import SocialOptions, SocialScores, SocialSelector

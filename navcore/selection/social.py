@@ -16,9 +16,8 @@ zone is integrated along the path. The cost of a candidate is
 
 Zones of standing people are remembered for ``memory`` seconds (tracks flicker and the
 people leave the camera's view as the robot nears them), so the selector keeps a little
-state; it forgets when the stamps go backwards (a new run).
-
-and, like a VLM, it explains its choice in one sentence and describes every path.
+state; it forgets when the stamps go backwards (a new run). Like a VLM, it explains its
+choice in one sentence and describes every path (``explain``).
 """
 
 from __future__ import annotations
@@ -31,6 +30,7 @@ import numpy as np
 from navcore.errors import SelectorUnavailable
 from navcore.geometry import SPOT_WIDTH, point_segment_distance, polygon_edges
 from navcore.selection.base import SELECTORS, make_selection
+from navcore.selection.explain import SocialScores, describe_path, explain_choice
 from navcore.selection.situations import InferredZone, SituationOptions, infer_zones
 from navcore.selection.sweep import sample_path
 from navcore.types import FloatArray, Selection, SelectionRequest
@@ -72,32 +72,6 @@ class SocialOptions(SituationOptions):
     """zones of the same kind whose centres are this close are one situation [m]"""
     mention: float = 0.05
     """an intrusion below this many metres goes unmentioned [m]"""
-
-
-@dataclass(frozen=True)
-class SocialScores:
-    """Per-candidate terms of the social cost."""
-
-    zones: tuple[InferredZone, ...]
-    intrusion: FloatArray
-    """(C, Z) metres of each candidate's swept footprint inside each zone [m]"""
-    crowding: FloatArray
-    """(C,) weighted metres within personal space [m]"""
-    contact: FloatArray
-    """(C,) metres driven touching someone [m]"""
-    min_gap: FloatArray
-    """(C,) smallest gap from the footprint's side to a person's body [m] (inf: nobody)"""
-    lengths: FloatArray
-    """(C,) [m]"""
-    total: FloatArray
-    """(C,) cost (lower is better)"""
-
-
-def _paths(labels: list[int]) -> str:
-    """'path 2', 'paths 1 and 2', 'paths 1, 2 and 4'."""
-    if len(labels) == 1:
-        return f"path {labels[0]}"
-    return "paths " + ", ".join(map(str, labels[:-1])) + f" and {labels[-1]}"
 
 
 _FAMILY = {"line-of-sight": "conversation"}  # a facing pair either way
@@ -254,71 +228,13 @@ class SocialSelector:
         k = int(np.argmin(mean))
         return k if mean[k] < 0.5 else None
 
-    def _crossed(self, sc: SocialScores, i: int) -> list[str]:
-        labels: list[str] = []
-        for z in np.flatnonzero(sc.intrusion[i] > self.options.mention):
-            if sc.zones[z].label not in labels:
-                labels.append(sc.zones[z].label)
-        return labels
-
     def describe(self, sc: SocialScores, i: int) -> str:
         """One line about candidate ``i``."""
-        crossed = self._crossed(sc, i)
-        gap = sc.min_gap[i]
-        near = f"; closest person {max(gap, 0.0):.1f} m" if np.isfinite(gap) else ""
-        what = (
-            "passes through " + " and ".join(crossed)
-            if crossed
-            else "keeps out of every social zone"
-        )
-        return f"Path {i + 1} ({sc.lengths[i]:.1f} m) {what}{near}."
+        return describe_path(sc, i, self.options.mention)
 
     def explain(self, sc: SocialScores, k: int) -> str:
         """One sentence on why candidate ``k`` was chosen."""
-        mine = self._crossed(sc, k)
-        avoided: list[str] = []
-        by: dict[str, list[int]] = {}
-        for i in range(len(sc.lengths)):
-            if i == k:
-                continue
-            for label in self._crossed(sc, i):
-                if label not in mine:
-                    by.setdefault(label, []).append(i + 1)
-                    if label not in avoided:
-                        avoided.append(label)
-        extra = sc.lengths[k] - sc.lengths.min()
-        longer = f", only {extra:.1f} m longer than the shortest" if extra > 0.1 else ""
-        if not sc.zones and not np.isfinite(sc.min_gap).any():
-            if extra <= 0.1:
-                return f"Path {k + 1} is the shortest and nobody is near it."
-            return f"Path {k + 1} continues the current path and nobody is near it."
-        gap = sc.min_gap[k]
-        if not np.isfinite(gap):
-            clear = ""
-        elif gap >= 0.3:
-            clear = f" and stays {gap:.1f} m from the nearest person"
-        else:
-            clear = f", although it passes {max(gap, 0.0):.1f} m from a person"
-
-        if not mine:
-            if len(avoided) > 2:  # keep it one readable sentence
-                crossing = sorted({i for a in avoided for i in by[a]})
-                return (
-                    f"Path {k + 1} keeps out of {avoided[0]}, {avoided[1]} and "
-                    f"{len(avoided) - 2} more social situation{'s' if len(avoided) > 3 else ''}"
-                    f"{clear}{longer}, while {_paths(crossing)} would enter at least one."
-                )
-            if avoided:
-                others = "; ".join(f"{_paths(by[a])} would cross {a}" for a in avoided)
-                return (
-                    f"Path {k + 1} keeps out of {' and '.join(avoided)}{clear}{longer}, "
-                    f"while {others}."
-                )
-            return f"Path {k + 1} keeps out of every social zone{clear}{longer}."
-        return (
-            f"Every path disturbs someone; path {k + 1} intrudes least, only brushing "
-            f"{' and '.join(mine)}{clear}."
-        )
+        return explain_choice(sc, k, self.options.mention)
 
     def select(self, request: SelectionRequest) -> Selection:
         if not request.candidates:
