@@ -2,9 +2,9 @@
 
 Each candidate (map frame, on the floor z = 0) is projected into the image as a list of
 visible runs (``projection.project_paths``: clipped at the near plane and to the image).
-Each run is drawn as an antialiased red curve, and the candidate's number (``index + 1``; candidates come
-left to right) sits in a white circle with a dark outline near the far end of its visible
-part. Labels never overlap: a label that would collide with one already placed, or sit on
+Each run is drawn as an antialiased red curve, and the candidate's number (``index + 1``;
+candidates come left to right) sits in a white circle with a dark outline near the far end
+of its visible part. Labels never overlap: a label that would collide with one already placed, or sit on
 another candidate's curve, slides back along its own curve toward the robot.
 
 Images are RGB, so red is (255, 0, 0).
