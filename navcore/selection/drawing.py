@@ -73,11 +73,26 @@ def _place_labels(
 
     Spots are tried every ``radius`` pixels from the far end back toward the robot; the
     first one at least a label's width from the labels already placed and two radii from
-    every other curve wins, else the first one clear of the labels.
+    every other curve wins, else the first one clear of the labels. "Near another curve"
+    is looked up in a grid of ``radius``-sized cells holding one bit per candidate, grown
+    by two cells: a curve within two radii is always found (one up to three may be too).
     """
     samples = [_along(runs, max(radius / 2.0, 1.0)) for _, runs in overlays]
     lo = np.array([radius + 1.0, radius + 1.0])
     hi = np.array([width - radius - 2.0, height - radius - 2.0])
+    cell = float(max(radius, 1))
+    gw, gh = int(width // cell) + 1, int(height // cell) + 1
+    near = np.zeros((gh, gw), dtype=np.uint64)
+    if len(samples) <= 64:
+        bits = np.zeros((gh, gw), dtype=np.uint64)
+        for k, pts in enumerate(samples):
+            if len(pts):
+                c = np.clip((pts // cell).astype(np.int64), 0, [gw - 1, gh - 1])
+                bits[c[:, 1], c[:, 0]] |= np.uint64(1 << k)
+        padded = np.pad(bits, 2)
+        for dy in range(5):
+            for dx in range(5):
+                near |= padded[dy : dy + gh, dx : dx + gw]
     placed: list[FloatArray] = []
     centres: list[FloatArray | None] = []
     for k, pts in enumerate(samples):
@@ -86,15 +101,14 @@ def _place_labels(
             continue
         spots = np.clip(pts[::-2], lo, hi)  # far end first, every radius px
         if placed:
-            dl = _min_sq_dist(spots, np.array(placed))
+            d = spots[:, None, :] - np.array(placed)[None, :, :]
+            dl = np.min(d[..., 0] ** 2 + d[..., 1] ** 2, axis=1)
         else:
             dl = np.full(len(spots), np.inf)
         free = dl >= (2 * radius + 2) ** 2
-        others = [q for j, q in enumerate(samples) if j != k and len(q)]
-        if others:
-            clear = _min_sq_dist(spots, np.vstack(others)) >= (2.0 * radius) ** 2
-        else:
-            clear = np.ones(len(spots), dtype=bool)
+        c = np.clip((spots // cell).astype(np.int64), 0, [gw - 1, gh - 1])
+        others = np.uint64(~(1 << k) & ((1 << 64) - 1))
+        clear = (near[c[:, 1], c[:, 0]] & others) == 0
         good = np.flatnonzero(free & clear)
         if len(good) == 0:
             good = np.flatnonzero(free)
@@ -103,12 +117,6 @@ def _place_labels(
         placed.append(best)
         centres.append(best)
     return centres
-
-
-def _min_sq_dist(a: FloatArray, b: FloatArray) -> FloatArray:
-    """(N,) squared distance from each of (N, 2) points to the nearest of (M, 2) points."""
-    d = a[:, None, :] - b[None, :, :]
-    return np.min(d[..., 0] ** 2 + d[..., 1] ** 2, axis=1)
 
 
 def layout_candidates(
