@@ -111,7 +111,7 @@ def _away_from(rx: float, ry: float, edge_dir: Sequence[float]) -> Line:
 def obstacle_lines(
     position: FloatArray,
     velocity: FloatArray,
-    radius: float,
+    radius: float | FloatArray,
     obstacles: ObstacleSet,
     edges: npt.NDArray[np.int64] | Sequence[int],
     *,
@@ -122,7 +122,13 @@ def obstacle_lines(
     inv_t = 1.0 / time_horizon
     ox, oy = float(position[0]), float(position[1])
     vx, vy = float(velocity[0]), float(velocity[1])
-    r = float(radius)
+    # One radius for every edge (RVO2), or one per edge (indexed by its first vertex).
+    per_edge: list[float] | None = None
+    if np.ndim(radius):
+        per_edge = np.asarray(radius, dtype=np.float64).tolist()
+        r = 0.0
+    else:
+        r = float(radius)
     r_sq = r * r
     # plain lists: scalar access to numpy arrays would dominate this loop
     pts: list[list[float]] = obstacles.points.tolist()
@@ -138,6 +144,9 @@ def obstacle_lines(
     for e in edges:
         i1 = int(e)
         i2 = nxt[i1]
+        if per_edge is not None:
+            r = per_edge[i1]
+            r_sq = r * r
         r1x, r1y = pts[i1][0] - ox, pts[i1][1] - oy
         r2x, r2y = pts[i2][0] - ox, pts[i2][1] - oy
 
@@ -267,7 +276,7 @@ def orca_velocity(
     share: FloatArray | float = 0.5,
     obstacles: ObstacleSet | None = None,
     obstacle_edges: npt.NDArray[np.int64] | Sequence[int] | None = None,
-    obstacle_radius: float | None = None,
+    obstacle_radius: float | FloatArray | None = None,
     time_horizon: float = 2.5,
     time_horizon_obst: float = 1.0,
     time_step: float = 0.1,
@@ -278,15 +287,17 @@ def orca_velocity(
     ``obstacle_edges`` are the edges of ``obstacles`` to consider, nearest first; by
     default those within ``time_horizon_obst * max_speed + obstacle_radius`` (RVO2's
     range). ``obstacle_radius`` is the agent's radius against obstacles (default
-    ``radius``; RVO2 has one radius for both).
+    ``radius``; RVO2 has one radius for both), or (V,) radii, one per edge (indexed by
+    the edge's first vertex), for a non-circular robot.
     """
     p = np.asarray(position, dtype=np.float64)
     v = np.asarray(velocity, dtype=np.float64)
     r_obst = radius if obstacle_radius is None else obstacle_radius
     lines: list[Line] = []
     if obstacles is not None and len(obstacles):
+        reach = float(np.max(r_obst)) if np.ndim(r_obst) else float(r_obst)
         edges = (
-            obstacles.neighbors(p, time_horizon_obst * max_speed + r_obst)
+            obstacles.neighbors(p, time_horizon_obst * max_speed + reach)
             if obstacle_edges is None
             else obstacle_edges
         )

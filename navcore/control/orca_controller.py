@@ -37,6 +37,7 @@ from navcore.control.base import (
     RobotState,
 )
 from navcore.control.drive import DriveLimits, limit_unicycle, to_holonomic, to_unicycle
+from navcore.control.footprint import footprint_extent, neighbour_extent
 from navcore.control.obstacles import ObstacleSet
 from navcore.control.orca import OrcaSolution, orca_velocity
 from navcore.control.recovery import Recovery, RecoveryOptions
@@ -56,6 +57,13 @@ class OrcaOptions:
     max_reverse: float = 0.3  # [m/s]
     holonomic: bool = False
     radius: float = 0.61  # [m] disc against people (circumscribes the footprint)
+    footprint: bool = True  # against people use the footprint's extent toward each one
+    half_length: float = 0.55  # [m] footprint, along the heading
+    half_width: float = 0.25  # [m] footprint, across the heading
+    footprint_margin: float = 0.35  # [rad] bearing margin of the extent (footprint.py)
+    footprint_obstacles: bool = False  # also against obstacles (narrow doors; in-place
+    # rotation near a wall may then touch it, so it is off by default)
+    obstacle_margin: float = 0.05  # [m] added to the footprint's extent toward obstacles
     obstacle_radius: float = 0.61  # [m] disc against static obstacles
     # ORCA
     time_horizon: float = 2.5  # [s] against people
@@ -183,22 +191,56 @@ class OrcaController:
             pp, pv = np.zeros((0, 2)), np.zeros((0, 2))
         share = self.rule(pp - pos, vel - pv) if len(pp) else np.zeros(0)
         obstacles = ObstacleSet.from_segments(segments) if len(segments) else None
+        others_radius = np.full(len(pp), o.person_radius + o.safety_margin)
+        own_radius = o.radius
+        if o.footprint and len(pp):
+            rel = state.pose.inverse_transform_points(pp)
+            c, s = math.cos(state.pose.theta), math.sin(state.pose.theta)
+            dv = vel - pv  # the robot's velocity relative to each person, map frame
+            dv_robot = np.stack([c * dv[:, 0] + s * dv[:, 1], -s * dv[:, 0] + c * dv[:, 1]], 1)
+            extent = neighbour_extent(
+                rel,
+                dv_robot,
+                o.half_length,
+                o.half_width,
+                clearance=o.half_width + o.person_radius + o.safety_margin,
+                margin=o.footprint_margin,
+            )
+            others_radius = others_radius + np.minimum(extent, o.radius)
+            own_radius = 0.0
+        obstacle_radius: float | FloatArray = o.obstacle_radius
+        if o.footprint_obstacles and obstacles is not None:
+            obstacle_radius = self._edge_radii(state, obstacles)
         return orca_velocity(
             pos,
             vel,
-            o.radius,
+            own_radius,
             pref,
             o.max_speed,
             others_position=pp,
             others_velocity=pv,
-            others_radius=np.full(len(pp), o.person_radius + o.safety_margin),
+            others_radius=others_radius,
             share=share,
             obstacles=obstacles,
-            obstacle_radius=o.obstacle_radius,
+            obstacle_radius=obstacle_radius,
             time_horizon=o.time_horizon,
             time_horizon_obst=o.time_horizon_obst,
             time_step=o.time_step,
         )
+
+    def _edge_radii(self, state: RobotState, obstacles: ObstacleSet) -> FloatArray:
+        """(V,) the footprint's extent toward the nearest point of each edge, capped by
+        ``obstacle_radius`` (footprint.py)."""
+        o = self.options
+        a = obstacles.points
+        b = obstacles.points[obstacles.next]
+        ab = b - a
+        rel = state.position - a
+        t = np.clip(np.sum(rel * ab, axis=1) / np.maximum(np.sum(ab * ab, axis=1), 1e-12), 0, 1)
+        closest = a + t[:, None] * ab - state.position
+        bearing = np.arctan2(closest[:, 1], closest[:, 0]) - state.pose.theta
+        extent = footprint_extent(bearing, o.half_length, o.half_width, margin=o.footprint_margin)
+        return np.minimum(extent + o.obstacle_margin, o.obstacle_radius)
 
     def _drive(
         self, state: RobotState, velocity: FloatArray, face: float

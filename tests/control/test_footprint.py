@@ -1,0 +1,73 @@
+"""The footprint's extent toward neighbours: a 0.5 m wide robot passes where it fits."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from hypothesis import given
+from hypothesis import strategies as st
+
+from navcore.control import OrcaController, OrcaOptions
+from navcore.control.footprint import footprint_extent
+from navcore.geometry import footprint_polygon, point_polygon_distance
+from navcore.types import HumanState
+
+from .test_controller import drive
+
+
+def test_extent_ahead_abeam_and_at_the_corner():
+    e = footprint_extent(np.radians([0.0, 90.0, 180.0, -90.0]), 0.55, 0.25, margin=0.0)
+    assert np.allclose(e, [0.55, 0.25, 0.55, 0.25])
+    corner = math.atan2(0.25, 0.55)
+    assert np.isclose(
+        footprint_extent(np.array([corner]), 0.55, 0.25, margin=0.0)[0], math.hypot(0.55, 0.25)
+    )
+
+
+@given(st.floats(-math.pi, math.pi), st.floats(0.0, 0.6))
+def test_extent_bounds_the_footprint_within_the_margin(bearing, margin):
+    e = float(footprint_extent(np.array([bearing]), 0.55, 0.25, margin=margin)[0])
+    assert 0.25 - 1e-9 <= e <= math.hypot(0.55, 0.25) + 1e-9
+    # Every direction within the margin reaches the rectangle's edge no farther than e.
+    poly = footprint_polygon(0.0, 0.0, 0.0, 1.1, 0.5)
+    for b in np.linspace(bearing - margin, bearing + margin, 7):
+        p = np.array([[math.cos(b), math.sin(b)]]) * (e + 1e-6)
+        assert point_polygon_distance(p, poly)[0] >= 0.0
+    # With no margin the extent is exactly the distance to the edge along the bearing.
+    e0 = float(footprint_extent(np.array([bearing]), 0.55, 0.25, margin=0.0)[0])
+    u = np.array([[math.cos(bearing), math.sin(bearing)]])
+    assert point_polygon_distance(u * (e0 - 1e-3), poly)[0] == 0.0
+    assert point_polygon_distance(u * (e0 + 1e-3), poly)[0] > 0.0
+
+
+def _standing(pid, xy):
+    return HumanState(pid, np.array(xy, float), np.zeros(2), 0.0, False)
+
+
+def _pass_between(options: OrcaOptions) -> float:
+    """Drive straight between two people 1.2 m apart; returns how far the robot got [m]."""
+    people = [_standing(1, (3.0, 0.6)), _standing(2, (3.0, -0.6))]
+    path = np.array([[0.0, 0.0], [6.0, 0.0]])
+    pose, log = drive(OrcaController(options), path, steps=150, people_at=lambda t: people)
+    for p, _, _ in log:  # never touches either person
+        fp = footprint_polygon(p.x, p.y, p.theta)
+        gaps = point_polygon_distance(np.array([q.position for q in people]), fp) - 0.2
+        assert gaps.min() > 0.0
+    return pose.x
+
+
+def test_footprint_passes_a_gap_that_the_circumscribed_disc_cannot():
+    assert _pass_between(OrcaOptions(footprint=True)) > 5.0
+    assert _pass_between(OrcaOptions(footprint=False)) < 3.0
+
+
+def test_footprint_obstacles_pass_a_narrow_door():
+    door = np.array([[[3.0, 0.5], [3.0, 5.0]], [[3.0, -0.5], [3.0, -5.0]]])
+    path = np.array([[0.0, 0.0], [6.0, 0.0]])
+    narrow, _ = drive(
+        OrcaController(OrcaOptions(footprint_obstacles=True)), path, steps=150, obstacles=door
+    )
+    disc, _ = drive(OrcaController(OrcaOptions()), path, steps=150, obstacles=door)
+    assert narrow.x > 5.0
+    assert disc.x < 3.0
