@@ -1,0 +1,153 @@
+"""NavStack on the simulator: every stage's output, asynchronous selection, overrides."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from navcore import pipeline_types as st
+from navcore.backends.sim import SimBackend
+from navcore.errors import GoalOccupied, GoalOutOfBounds
+from navcore.pipeline import NavStack
+
+
+def _stack(selector="social", **selection):
+    sections = {"selection": selection} if selection else {}
+    return NavStack.from_config(None, selector=selector, **sections)
+
+
+def _drive(stack: NavStack, backend: SimBackend, n: int):
+    results = []
+    for _ in range(n):
+        tick = stack.tick(backend.sense())
+        backend.command(tick.command)
+        results.append(tick)
+    return results
+
+
+@pytest.fixture
+def ladder():
+    backend = SimBackend("wiping-glass-wall", seed=3)
+    yield backend
+    backend.stop()
+
+
+def test_tick_reports_every_stage(ladder):
+    stack = _stack()
+    stack.set_goal(ladder.sim.goal, check=False)
+    ticks = _drive(stack, ladder, 20)
+    last = ticks[-1]
+    assert last.status == st.NAVIGATING
+    assert last.people, "the person on the ladder is perceived"
+    assert last.predictions is not None
+    assert last.predictions.samples.shape[1:] == (20, 6, 2)
+    assert last.costmap is not None and last.costmap.lethal.any()
+    assert 1 <= len(last.candidates) <= 6
+    assert last.followed is not None and last.followed in last.candidates
+    assert last.reference is not None
+    assert {"perception", "prediction", "costmap", "planning", "selection", "control"} <= set(
+        last.timings
+    )
+    assert any(t.replanned for t in ticks[1:]), "replanning happens at its own rate"
+    assert sum(t.replanned for t in ticks) <= 6  # 2 Hz over 2 s, not every tick
+    assert abs(last.command.v) <= 0.8 + 1e-9 and abs(last.command.w) <= 1.0 + 1e-9
+    # The robot moves toward the goal.
+    assert ladder.sim.robot_pose.x > 0.3
+
+
+def test_selector_latency_is_honoured_in_simulated_time(ladder):
+    stack = _stack("oracle", simulated_latency=1.5, skip_when_nobody=False, reselect_period=0.5)
+    stack.set_goal(ladder.sim.goal, check=False)
+    pending: float | None = None
+    applied = []
+    for tick in _drive(stack, ladder, 60):
+        if tick.request is not None:
+            assert pending is None, "a second request while one is in flight"
+            pending = tick.request.stamp
+        if tick.new_selection is not None:
+            assert pending is not None
+            assert tick.new_selection.stamp == pytest.approx(pending)
+            delay = tick.stamp - pending
+            assert 1.5 - 1e-6 <= delay < 1.5 + 0.1 + 1e-6
+            assert tick.new_selection.latency == pytest.approx(1.5)
+            applied.append(delay)
+            pending = None
+    assert len(applied) >= 2
+
+
+def test_operator_override_holds_then_releases(ladder):
+    stack = _stack("oracle", skip_when_nobody=False, reselect_period=0.3)
+    stack.set_goal(ladder.sim.goal, check=False)
+    _drive(stack, ladder, 12)
+    assert len(stack.candidates) >= 2
+    index = len(stack.candidates) - 1
+    sel = stack.override(index=index, hold=1.0)
+    assert sel.source == "operator"
+    held = _drive(stack, ladder, 8)
+    for tick in held:
+        assert tick.selection is not None and tick.selection.source == "operator"
+        assert tick.new_selection is None, "the selector's answers are ignored while held"
+        assert tick.request is None
+    after = _drive(stack, ladder, 15)
+    assert any(t.new_selection is not None and t.new_selection.source != "operator" for t in after)
+
+
+def test_override_refuses_bad_input(ladder):
+    stack = _stack()
+    stack.set_goal(ladder.sim.goal, check=False)
+    _drive(stack, ladder, 3)
+    with pytest.raises(IndexError, match="does not exist"):
+        stack.override(index=99)
+    with pytest.raises(ValueError, match="exactly one"):
+        stack.override()
+    with pytest.raises(ValueError, match="two finite points"):
+        stack.override(path=np.array([[0.0, np.nan], [1.0, 1.0]]))
+    path_sel = stack.override(path=np.array([[0.0, 0.0], [3.0, 2.0], [12.0, 0.0]]))
+    assert path_sel.index == -1 and path_sel.source == "operator"
+
+
+def test_goals_outside_the_map_or_in_obstacles_are_refused(ladder):
+    stack = _stack()
+    stack.set_goal(ladder.sim.goal, check=False)
+    _drive(stack, ladder, 2)
+    x1 = stack.costmap.extent[1]
+    with pytest.raises(GoalOutOfBounds, match="outside the map"):
+        stack.set_goal(np.array([x1 + 5.0, 0.0]))
+    with pytest.raises(GoalOutOfBounds, match="finite"):
+        stack.set_goal(np.array([np.inf, 0.0]))
+    occupied = np.argwhere(stack.costmap.layers["obstacles"] > 0)
+    wall_xy = stack.costmap.cell_to_world(occupied[len(occupied) // 2])
+    with pytest.raises(GoalOccupied, match="inside an obstacle"):
+        stack.set_goal(wall_xy)
+    ok = stack.set_goal(np.array([3.0, -2.0]))
+    assert np.allclose(stack.goal, ok)
+
+
+def test_ground_truth_people_ablation(ladder):
+    stack = NavStack.from_config(None, stack={"ground_truth_people": True})
+    stack.set_goal(ladder.sim.goal, check=False)
+    tick = _drive(stack, ladder, 2)[-1]
+    truth_ids = {p.id for p in ladder.sim.truth().people}
+    assert {p.id for p in tick.people} == truth_ids
+
+
+def test_unreachable_vlm_falls_back_without_blocking_control(ladder):
+    selector = {"plugin": "vlm", "base_url": "http://127.0.0.1:9/v1", "retries": 0, "timeout": 1.0}
+    stack = _stack(selector, skip_when_nobody=False, fallback=["shortest"])
+    stack.set_goal(ladder.sim.goal, check=False)
+    ticks = _drive(stack, ladder, 30)
+    got = [t.new_selection for t in ticks if t.new_selection is not None]
+    assert got, "the fallback answered"
+    assert got[0].source == "fallback"
+    assert "vlm" in got[0].fallback_reason
+    assert all(t.command is not None for t in ticks)
+    stack.close()
+
+
+def test_goal_reached_stops_the_robot(ladder):
+    stack = _stack()
+    pose = ladder.sim.robot_pose
+    stack.set_goal(np.array([pose.x + 0.2, pose.y]), check=False)
+    tick = _drive(stack, ladder, 1)[-1]
+    assert tick.status == st.GOAL_REACHED
+    assert tick.command.v == 0.0 and tick.command.w == 0.0
