@@ -174,10 +174,12 @@ class Canvas:
             if x1 <= x0 or y1 <= y0:
                 continue
             won = self.ids[y0:y1, x0:x1] == k + 1
-            if not won.any():
+            if a == 0.0 and b == 0.0:  # a billboard: one depth
+                inv[y0:y1, x0:x1][won] = c
                 continue
-            vals = (a * xn[x0:x1])[None, :] + (b * yn[y0:y1])[:, None] + c
-            np.copyto(inv[y0:y1, x0:x1], vals.astype(np.float32), where=won)
+            vals = (np.float32(a) * xn[x0:x1])[None, :] + (np.float32(b) * yn[y0:y1])[:, None]
+            vals += np.float32(c)
+            np.copyto(inv[y0:y1, x0:x1], vals, where=won)
         with np.errstate(divide="ignore"):
             depth = np.where(inv > 1e-9, 1.0 / inv, np.inf).astype(np.float32)
         return depth

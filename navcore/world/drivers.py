@@ -23,6 +23,9 @@ if TYPE_CHECKING:
     from navcore.world.simulator import Simulator
 
 
+_EYE = np.eye(3)
+
+
 @dataclass(frozen=True)
 class StraightOptions:
     speed: float = 0.8
@@ -65,19 +68,20 @@ class StraightDriver:
         half_w = width / 2.0 + o.margin
         front = length / 2.0
         best = math.inf
-        pts = np.asarray(frame.points, dtype=np.float64)
+        pts = frame.points
         if len(pts):
             T = np.asarray(frame.T_robot_lidar)
-            p = pts @ T[:3, :3].T + T[:3, 3]
-            sel = (
-                (p[:, 2] > o.min_height)
-                & (p[:, 2] < o.max_height)
-                & (np.abs(p[:, 1]) <= half_w)
-                & (p[:, 0] > front - 0.05)
-                & (p[:, 0] < front + o.look_ahead)
-            )
+            if (T[:3, :3] == _EYE).all():
+                t = T[:3, 3]
+                x, y, z = pts[:, 0] + t[0], pts[:, 1] + t[1], pts[:, 2] + t[2]
+            else:
+                p = pts @ T[:3, :3].T.astype(np.float32) + T[:3, 3].astype(np.float32)
+                x, y, z = p[:, 0], p[:, 1], p[:, 2]
+            ahead = np.flatnonzero((x > front - 0.05) & (x < front + o.look_ahead))
+            x, y, z = x[ahead], y[ahead], z[ahead]
+            sel = (z > o.min_height) & (z < o.max_height) & (np.abs(y) <= half_w)
             if sel.any():
-                best = float(p[sel, 0].min()) - front
+                best = float(x[sel].min()) - front
         if o.use_truth and frame.truth is not None and frame.truth.people:
             pose = frame.truth.robot
             xy = np.array([q.position for q in frame.truth.people], dtype=np.float64)

@@ -18,8 +18,12 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+import numpy.typing as npt
 
 from navcore.types import FloatArray
+
+IntArray = npt.NDArray[np.int64]
+BoolArray = npt.NDArray[np.bool_]
 
 
 @dataclass(frozen=True)
@@ -118,6 +122,12 @@ class Lidar:
         self.inv_tan = 1.0 / tan_e
         self.cos_e, self.sin_e = np.cos(self.elevation), np.sin(self.elevation)
         self.floor_t = np.where(tan_e < 0, -o.height / tan_e, np.inf)
+        # Per-ray unit direction components, (beams, n_az), for turning ranges into points.
+        self._dir = [
+            (self.cos_e[:, None] * self.cos_a[None, :]).astype(np.float32).ravel(),
+            (self.cos_e[:, None] * self.sin_a[None, :]).astype(np.float32).ravel(),
+            np.repeat(self.sin_e, self.n_az).astype(np.float32),
+        ]
 
     @property
     def T_robot_lidar(self) -> FloatArray:
@@ -126,12 +136,12 @@ class Lidar:
         return T
 
     # -- angular extents -------------------------------------------------------------------
-    def _index_range(self, start: FloatArray, span: FloatArray) -> tuple[FloatArray, FloatArray]:
+    def _index_range(self, start: FloatArray, span: FloatArray) -> tuple[IntArray, IntArray]:
         i0 = np.ceil(start / self.step - 1e-9).astype(np.int64)
         i1 = np.floor((start + span) / self.step + 1e-9).astype(np.int64)
         return i0, np.maximum(i1 - i0 + 1, 0)
 
-    def _pairs(self, i0: FloatArray, counts: FloatArray) -> tuple[FloatArray, FloatArray]:
+    def _pairs(self, i0: IntArray, counts: IntArray) -> tuple[IntArray, IntArray]:
         """Flat (primitive index, azimuth index) for every azimuth each primitive covers."""
         total = int(counts.sum())
         prim = np.repeat(np.arange(len(counts)), counts)
@@ -144,7 +154,11 @@ class Lidar:
         given in the LiDAR's planar frame."""
         h = self.options.height
         best = np.repeat(self.floor_t[:, None], self.n_az, axis=1)
-        prims, azs, t_ins, t_outs, zs = [], [], [], [], []
+        prims: list[IntArray] = []
+        azs: list[IntArray] = []
+        t_ins: list[FloatArray] = []
+        t_outs: list[FloatArray] = []
+        zs: list[FloatArray] = []
         # Walls: one crossing distance per azimuth.
         if len(cols.segments):
             a, b = cols.segments[:, 0], cols.segments[:, 1]
@@ -158,7 +172,10 @@ class Lidar:
             with np.errstate(divide="ignore", invalid="ignore"):
                 t = (a[p, 0] * e[p, 1] - a[p, 1] * e[p, 0]) / (ux * e[p, 1] - uy * e[p, 0])
             t = np.where(t > 0, t, np.inf)
-            prims.append(p), azs.append(az), t_ins.append(t), t_outs.append(t)
+            prims.append(p)
+            azs.append(az)
+            t_ins.append(t)
+            t_outs.append(t)
             zs.append(cols.segment_z)
         off = len(cols.segments)
         if len(cols.box_center):
@@ -181,8 +198,10 @@ class Lidar:
             ang = self.azimuth[az] - yaw[p]
             t_in, t_out = _box_slab(ox[p], oy[p], np.cos(ang), np.sin(ang), hxy[p, 0], hxy[p, 1])
             ok = (t_in <= t_out) & (t_out > 0)
-            prims.append(p + off), azs.append(az)
-            t_ins.append(np.where(ok, t_in, np.inf)), t_outs.append(np.where(ok, t_out, -np.inf))
+            prims.append(p + off)
+            azs.append(az)
+            t_ins.append(np.where(ok, t_in, np.inf))
+            t_outs.append(np.where(ok, t_out, -np.inf))
             zs.append(cols.box_z)
         off += len(cols.box_center)
         if len(cols.cyl_center):
@@ -198,7 +217,8 @@ class Lidar:
             disc = r[p] ** 2 - (dist[p] ** 2 - bproj**2)
             sq = np.sqrt(np.maximum(disc, 0.0))
             ok = disc >= 0
-            prims.append(p + off), azs.append(az)
+            prims.append(p + off)
+            azs.append(az)
             t_ins.append(np.where(ok, bproj - sq, np.inf))
             t_outs.append(np.where(ok, bproj + sq, -np.inf))
             zs.append(cols.cyl_z)
@@ -224,17 +244,14 @@ class Lidar:
         """(N, 3) float32 points in the LiDAR frame from (beams, n_az) horizontal distances,
         dropping misses and out-of-range returns and adding range noise."""
         o = self.options
-        r = t / self.cos_e[:, None]
-        hit = (r <= o.max_range) & (r >= o.min_range)
-        kb, ka = np.nonzero(hit)
-        rr = r[kb, ka]
+        r = (t / self.cos_e[:, None]).astype(np.float32).ravel()
+        idx = np.flatnonzero((r <= o.max_range) & (r >= o.min_range))
+        rr = r[idx]
         if rng is not None and o.range_noise > 0:
-            rr = rr + o.range_noise * rng.standard_normal(len(rr))
-        horiz = rr * self.cos_e[kb]
+            rr += np.float32(o.range_noise) * rng.standard_normal(len(rr), dtype=np.float32)
         pts = np.empty((len(rr), 3), dtype=np.float32)
-        pts[:, 0] = horiz * self.cos_a[ka]
-        pts[:, 1] = horiz * self.sin_a[ka]
-        pts[:, 2] = rr * self.sin_e[kb]
+        for k in range(3):
+            np.multiply(rr, self._dir[k][idx], out=pts[:, k])
         return pts
 
     def scan(
@@ -255,7 +272,7 @@ def reference_ranges(lidar: Lidar, cols: Columns) -> FloatArray:
     tan_e = np.repeat(1.0 / lidar.inv_tan, na)
     best = np.repeat(lidar.floor_t, na)
 
-    def height_ok(t: FloatArray, z: FloatArray) -> FloatArray:
+    def height_ok(t: FloatArray, z: FloatArray) -> BoolArray:
         zt = h + t * tan_e[:, None]
         return (zt >= z[None, :, 0]) & (zt <= z[None, :, 1])
 

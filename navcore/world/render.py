@@ -256,8 +256,8 @@ class Renderer:
             raise ConfigError("the simulator renders pinhole cameras only", field="camera")
         self.scene, self.camera, self.options = scene, camera, options
         w, h = camera.width, camera.height
-        self.xn = ((np.arange(w) - camera.cx) / camera.fx).astype(np.float64)
-        self.yn = ((np.arange(h) - camera.cy) / camera.fy).astype(np.float64)
+        self.xn = ((np.arange(w) - camera.cx) / camera.fx).astype(np.float32)
+        self.yn = ((np.arange(h) - camera.cy) / camera.fy).astype(np.float32)
         self.floor_inv, self.background = self._background()
         self.panels = _split_walls(scene, options.panel)
         self.panel_centres = self.panels.corners.mean(axis=1)

@@ -99,13 +99,24 @@ class Scene:
     ) -> list[ContactKey]:
         """Walls and props the footprint at (x, y, theta) touches; props only when their
         bottom is below ``top`` (the robot's height) [m]."""
-        fp = footprint_polygon(x, y, theta, length, width)
         out: list[ContactKey] = []
-        if len(self.walls):
-            gaps = segment_polygon_gaps(self.walls, fp)
-            out += [("wall", str(i)) for i in np.flatnonzero(gaps <= 0.0)]
+        if len(self.segments) == 0:
+            return out
+        # Broad phase: only segments within the footprint's circumscribed circle can touch.
+        reach = 0.5 * float(np.hypot(length, width)) + 1e-9
+        near = point_segment_distance(np.array([[x, y]]), self.segments)[0] <= reach
+        if not near.any():
+            return out
+        fp = footprint_polygon(x, y, theta, length, width)
+        n_walls = len(self.walls)
+        for i in np.flatnonzero(near[:n_walls]):
+            if segment_polygon_gaps(self.walls[i : i + 1], fp)[0] <= 0.0:
+                out.append(("wall", str(i)))
+        k = n_walls
         for prop, edges in zip(self.props, self._prop_edges, strict=True):
-            if prop.elevation >= top:
+            span = slice(k, k + len(edges))
+            k += len(edges)
+            if prop.elevation >= top or not near[span].any():
                 continue
             if segment_polygon_gaps(edges, fp).min() <= 0.0:
                 out.append(("prop", prop.id))

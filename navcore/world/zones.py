@@ -44,7 +44,8 @@ def band_polygon(centre_line: FloatArray, width: float, extend: float = 0.0) -> 
         offsets[1:-1] = mid / cos_half
     h = width / 2.0
     left, right = p + h * offsets, p - h * offsets
-    return ensure_ccw(np.vstack([right, left[::-1]]))
+    # Out along the right side and back along the left: counter-clockwise.
+    return np.vstack([right, left[::-1]])
 
 
 def zone_at(

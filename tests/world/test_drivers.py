@@ -3,9 +3,12 @@ the paper's scenarios, reaches its goal, and brakes rather than collides."""
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
 from navcore.metrics import compute_metrics
+from navcore.types import VelocityCommand
 from navcore.world import DRIVERS, Simulator, StraightDriver, parse_scenario, run_episode
 from navcore.world.drivers import StraightOptions
 from tests.world.conftest import corridor
@@ -59,3 +62,41 @@ def test_straight_driver_waits_for_a_person_standing_in_the_way() -> None:
     m = compute_metrics(result.log)
     assert m.collisions == 0 and not m.success
     assert 0.2 < m.min_gap < 0.6
+
+
+class RouteDriver:
+    """Follows a list of waypoints (a test fixture for "the socially right way round")."""
+
+    name = "route"
+
+    def __init__(self, waypoints: list[tuple[float, float]]) -> None:
+        self.waypoints = waypoints
+        self.k = 0
+
+    def reset(self) -> None:
+        self.k = 0
+
+    def __call__(self, frame, sim):  # type: ignore[no-untyped-def]
+        pose = sim.robot_pose
+        while self.k < len(self.waypoints) - 1 and pose.distance_to(self.waypoints[self.k]) < 0.6:
+            self.k += 1
+        tx, ty = self.waypoints[self.k]
+        err = math.atan2(ty - pose.y, tx - pose.x) - pose.theta
+        err = (err + math.pi) % (2 * math.pi) - math.pi
+        return VelocityCommand(0.8 * max(math.cos(err), 0.0), max(-1.0, min(1.0, 2.0 * err)))
+
+
+SOCIAL_ROUTES = {
+    "wiping-glass-wall": [(3.0, -1.2), (9.0, -1.2), (12.0, 0.0)],  # wide of the fall zone
+    "walking-talk": [(3.0, 1.8), (11.0, 1.8), (12.0, 0.0)],  # around the talkers
+    "photography": [(4.0, -2.6), (10.0, -2.6), (12.0, 0.0)],  # behind the photographer
+    "queuing": [(4.0, -2.4), (10.0, -2.4), (12.0, 0.0)],  # round the end of the queue
+}
+
+
+@pytest.mark.parametrize("name", sorted(SOCIAL_ROUTES))
+def test_the_socially_right_way_round_is_passable(name: str) -> None:
+    result = run_episode(Simulator(name, NO_CAMERA), RouteDriver(SOCIAL_ROUTES[name]), seed=0)
+    m = compute_metrics(result.log)
+    assert m.success and m.collisions == 0
+    assert m.sit == 0.0 and m.max_sir == 0.0
