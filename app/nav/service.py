@@ -150,7 +150,7 @@ class NavService:
         self._sinks = [s for s in self._sinks if s is not sink]
 
     def start(self, timeout: float = 120.0) -> None:
-        """Start the thread and wait for the first scenario to load (raises its error)."""
+        """Start the thread; returns after the first tick (raises the load's error)."""
         if self._thread is not None:
             return
         self._thread = threading.Thread(target=self._run, name="nav-service", daemon=True)
@@ -243,12 +243,13 @@ class NavService:
         except BaseException as exc:
             self._ready.set_exception(exc)
             return
-        self._ready.set_result(None)
         try:
             self._loop()
-        except Exception:
+        except Exception as exc:
             log.exception("nav thread failed; stopping the robot")
+            _resolve(self._ready, error=exc)
         finally:
+            _resolve(self._ready, error=c.ServiceUnavailable("the nav service stopped"))
             self._shutdown()
 
     def _loop(self) -> None:
@@ -342,6 +343,8 @@ class NavService:
             self._seq, result, frame, status=status, command=command, context=self._context()
         )
         self.latest = snap
+        if not self._ready.done():  # start() returns once there is a first state to read
+            _resolve(self._ready, None)
         for sink in self._sinks:
             try:
                 sink.publish(snap)

@@ -17,8 +17,10 @@ from starlette.testclient import TestClient  # noqa: E402
 
 from app.core.config import Settings  # noqa: E402
 from app.main import create_app  # noqa: E402
+from app.nav.factory import SimFactory  # noqa: E402
+from navcore.backends.sim import SimBackend  # noqa: E402
+from navcore.types import VelocityCommand  # noqa: E402
 from tests.app import pg  # noqa: E402
-from tests.app.fakes import FakeFactory  # noqa: E402
 
 TOKEN = "test-operator-token-0123456789abcdef"
 AUTH = {"Authorization": f"Bearer {TOKEN}"}
@@ -58,9 +60,35 @@ def database_url(request: pytest.FixtureRequest) -> str | None:
     return cluster.create_db()
 
 
-@pytest.fixture
+class RecordingBackend(SimBackend):
+    """The simulator backend, remembering every command it was given."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self.commands: list[VelocityCommand] = []
+
+    def command(self, cmd: VelocityCommand) -> None:
+        self.commands.append(cmd)
+        super().command(cmd)
+
+
+class RecordingSimFactory(SimFactory):
+    """The real simulator and NavStack; remembers the backends it built."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.backends: list[RecordingBackend] = []
+
+    def backend(self, scenario: str, seed: int) -> RecordingBackend:
+        self.check_scenario(scenario)
+        self.backends.append(RecordingBackend(scenario, seed=seed, sim_config=self.sim_config))
+        return self.backends[-1]
+
+
+@pytest.fixture(scope="session")
 def nav_factory() -> Any:
-    return FakeFactory()
+    """The real simulator and stack (shared: building it loads the predictor once)."""
+    return RecordingSimFactory()
 
 
 @pytest.fixture
@@ -69,7 +97,7 @@ def make_settings(tmp_path: Path) -> Callable[..., Settings]:
         values: dict[str, Any] = {
             "DATA_DIR": tmp_path / "data",
             "OPERATOR_TOKEN": TOKEN,
-            "SPEED": 10.0,
+            "SPEED": 5.0,
             "WRITER_INTERVAL": 0.05,
             "WRITER_RETRY": 0.1,
             "COMMAND_TIMEOUT": 20.0,

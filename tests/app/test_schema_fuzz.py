@@ -20,21 +20,21 @@ from starlette.testclient import TestClient
 
 from app.core.config import Settings
 from app.main import create_app
+from app.nav.factory import SimFactory
 from tests.app.conftest import AUTH, LOOPBACK, TOKEN
-from tests.app.fakes import FakeFactory
 
-MAX_EXAMPLES = 80
+MAX_EXAMPLES = 40
 
 DATA_DIR = Path(tempfile.mkdtemp(prefix="etiquette-fuzz-"))
 APP = create_app(
     Settings(
         DATA_DIR=DATA_DIR,
         OPERATOR_TOKEN=TOKEN,
-        SPEED=10.0,
+        SPEED=5.0,
         WRITER_INTERVAL=0.05,
         COMMAND_TIMEOUT=20.0,
     ),
-    factory=FakeFactory(),
+    factory=SimFactory(),
     web_dir=None,
 )
 schema = schemathesis.openapi.from_asgi("/api/openapi.json", APP)

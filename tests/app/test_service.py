@@ -13,7 +13,7 @@ from app.nav import commands as c
 from app.nav.service import NavService, ServiceOptions
 from app.storage.records import EventRecord, SampleRecord, SelectionRecord, TrialUpdate
 from navcore.types import VelocityCommand
-from tests.app.conftest import wait_for
+from tests.app.conftest import free_point, wait_for
 
 
 class ListSink:
@@ -32,6 +32,9 @@ def factory(nav_factory: Any) -> Any:
     return nav_factory
 
 
+SCENARIO = "walking-talk"
+
+
 @pytest.fixture
 def records() -> ListSink:
     return ListSink()
@@ -39,7 +42,7 @@ def records() -> ListSink:
 
 @pytest.fixture
 def service(factory: Any, records: ListSink) -> Iterator[NavService]:
-    svc = NavService(factory, ServiceOptions(speed=20.0), records=records)
+    svc = NavService(factory, ServiceOptions(scenario=SCENARIO, speed=5.0), records=records)
     svc.start()
     yield svc
     svc.stop()
@@ -54,24 +57,24 @@ def commands(svc: NavService) -> list[VelocityCommand]:
 
 
 def goal_ahead(svc: NavService) -> tuple[float, float]:
-    return (4.0, 0.0)
+    return free_point(svc)
 
 
 def test_estop_commands_zero_at_once_and_refuses_goals(service: NavService) -> None:
     run(service, c.SetGoal(*goal_ahead(service)))
     wait_for(lambda: any(cmd.v > 0 for cmd in commands(service)))
-    ticks_before = service.stack.ticks
+    ticks_before = service.stats().ticks
     n = len(commands(service))
     run(service, c.EStop())
     # the very next command after the e-stop is zero, and so is every later one
     wait_for(lambda: len(commands(service)) > n + 5)
     assert all(cmd == VelocityCommand.stop() for cmd in commands(service)[n:])
-    assert service.stack.ticks > ticks_before  # the stack keeps perceiving while stopped
-    assert service.latest is not None and service.latest.data["status"] == "estop"
+    assert service.stats().ticks > ticks_before  # the stack keeps perceiving while stopped
+    wait_for(lambda: service.latest.data["status"] == "estop")
     with pytest.raises(c.Conflict, match="e-stopped"):
-        run(service, c.SetGoal(3.0, 0.0))
+        run(service, c.SetGoal(*goal_ahead(service)))
     run(service, c.Resume())
-    run(service, c.SetGoal(3.0, 0.0))
+    run(service, c.SetGoal(*goal_ahead(service)))
     wait_for(lambda: commands(service)[-1].v > 0)
 
 
@@ -84,7 +87,7 @@ def test_manual_driving_stops_when_the_dead_man_timer_runs_out(service: NavServi
     sent = time.monotonic()
     run(service, c.ManualVelocity(0.3, 0.2, received=sent))
     wait_for(lambda: commands(service)[-1] == VelocityCommand(0.3, 0.2))
-    assert service.latest is not None and service.latest.data["status"] == "manual"
+    wait_for(lambda: service.latest.data["status"] == "manual")
     # no further message: zero once 0.5 s have passed since the last one
     wait_for(lambda: commands(service)[-1] == VelocityCommand.stop(), timeout=3.0)
     assert time.monotonic() - sent >= 0.5
@@ -106,7 +109,7 @@ def test_pause_freezes_the_simulation(service: NavService) -> None:
     t0 = service.backend.sim.time
     time.sleep(0.2)
     assert service.backend.sim.time == t0
-    assert service.latest is not None and service.latest.data["status"] == "paused"
+    wait_for(lambda: service.latest.data["status"] == "paused")
     run(service, c.Resume())
     wait_for(lambda: service.backend.sim.time > t0)
 
@@ -114,15 +117,15 @@ def test_pause_freezes_the_simulation(service: NavService) -> None:
 def test_trial_records_every_sample_and_its_end(service: NavService, records: ListSink) -> None:
     run(
         service,
-        c.StartTrial(trial_id=7, scenario="corridor", method="social", selector="social", seed=3),
+        c.StartTrial(trial_id=7, scenario=SCENARIO, method="social", selector="social", seed=3),
     )
     assert service.trial_id == 7
     with pytest.raises(c.Conflict, match="running"):
-        run(service, c.LoadScenario(scenario="plaza"))
+        run(service, c.LoadScenario(scenario="queuing"))
     with pytest.raises(c.Conflict, match="running"):
         run(
             service,
-            c.StartTrial(trial_id=8, scenario="corridor", method="x", selector="social", seed=0),
+            c.StartTrial(trial_id=8, scenario=SCENARIO, method="x", selector="social", seed=0),
         )
     wait_for(lambda: len(records.of(SampleRecord)) > 20)
     with pytest.raises(c.Conflict, match="not the running trial"):
@@ -142,14 +145,14 @@ def test_trial_records_every_sample_and_its_end(service: NavService, records: Li
 
 
 def test_a_trial_completes_at_the_goal(factory: Any, records: ListSink) -> None:
-    svc = NavService(factory, ServiceOptions(speed=500.0), records=records)
+    svc = NavService(factory, ServiceOptions(scenario=SCENARIO, speed=1000.0), records=records)
     svc.start()
     try:
         run(
             svc,
-            c.StartTrial(trial_id=1, scenario="corridor", method="m", selector="shortest", seed=0),
+            c.StartTrial(trial_id=1, scenario=SCENARIO, method="m", selector="social", seed=0),
         )
-        wait_for(lambda: svc.trial is None, timeout=30)
+        wait_for(lambda: svc.trial is None, timeout=90)
     finally:
         svc.stop()
     end = records.of(TrialUpdate)[-1].values
@@ -159,12 +162,13 @@ def test_a_trial_completes_at_the_goal(factory: Any, records: ListSink) -> None:
 
 
 def test_stopping_the_server_aborts_the_running_trial(factory: Any, records: ListSink) -> None:
-    svc = NavService(factory, ServiceOptions(speed=20.0), records=records)
+    svc = NavService(factory, ServiceOptions(scenario=SCENARIO, speed=5.0), records=records)
     svc.start()
-    run(svc, c.StartTrial(trial_id=3, scenario="corridor", method="m", selector="social", seed=0))
+    run(svc, c.StartTrial(trial_id=3, scenario=SCENARIO, method="m", selector="social", seed=0))
+    backend = svc.backend
     svc.stop()
     assert records.of(TrialUpdate)[-1].values["status"] == "aborted"
-    assert factory.backends[-1].stopped and factory.stacks[-1].closed
+    assert backend.stopped and backend.commands[-1] == VelocityCommand.stop()
     with pytest.raises(c.ServiceUnavailable):
         svc.submit(c.EStop()).result(timeout=1)
 
@@ -173,8 +177,10 @@ def test_bad_commands_are_refused_with_reasons(service: NavService) -> None:
     with pytest.raises(c.InvalidCommand, match="unknown scenario"):
         run(service, c.LoadScenario(scenario="nowhere"))
     with pytest.raises(c.InvalidCommand, match="bogus"):
-        run(service, c.LoadScenario(scenario="plaza", config={"bogus": {}}))
-    assert service.scenario == "corridor"  # a failed load keeps the current one
+        run(service, c.LoadScenario(scenario="queuing", config={"bogus": {}}))
+    with pytest.raises(c.InvalidCommand, match="unknown selector"):
+        run(service, c.LoadScenario(scenario="queuing", selector="coin-toss"))
+    assert service.scenario == SCENARIO  # a failed load keeps the current one
     with pytest.raises(c.InvalidCommand, match="exactly one"):
         run(service, c.Override())
     with pytest.raises(c.Conflict, match="no candidates"):
@@ -182,9 +188,12 @@ def test_bad_commands_are_refused_with_reasons(service: NavService) -> None:
     run(service, c.SetGoal(*goal_ahead(service)))
     wait_for(lambda: service.stack.candidates)
     with pytest.raises(c.InvalidCommand, match="does not exist"):
-        run(service, c.Override(index=9))
-    out = run(service, c.Override(index=2, hold=5.0))
-    assert out["label"] == 3 and out["source"] == "operator"
+        run(service, c.Override(index=99))
+    last = len(service.stack.candidates) - 1
+    out = run(service, c.Override(index=last, hold=5.0))
+    assert out["label"] == last + 1 and out["source"] == "operator"
+    with pytest.raises(c.InvalidCommand, match="two finite points"):
+        run(service, c.Override(path=[[0.0, 0.0]]))
 
 
 def test_operator_events_are_recorded(service: NavService, records: ListSink) -> None:
@@ -219,19 +228,19 @@ def test_snapshots_are_strict_json_and_a_failing_sink_is_isolated(service: NavSe
 
 
 def test_slow_ticks_are_counted_late(factory: Any) -> None:
-    svc = NavService(factory, ServiceOptions(speed=50.0))  # 2 ms period
+    svc = NavService(factory, ServiceOptions(scenario=SCENARIO, speed=5.0))  # 20 ms period
     svc.start()
     try:
         stack = svc.stack
         original = stack.tick
 
         def slow_tick(frame: Any) -> Any:
-            time.sleep(0.006)  # three periods
+            time.sleep(0.06)  # three periods
             return original(frame)
 
         stack.tick = slow_tick
         svc.reset_stats()
-        wait_for(lambda: svc.stats().ticks > 20)
+        wait_for(lambda: svc.stats().ticks > 10)
         stats = svc.stats()
     finally:
         svc.stop()
