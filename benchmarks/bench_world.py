@@ -31,14 +31,20 @@ FRAME_TARGET_MS = 5.0
 EPISODE_TARGET_S = 5.0
 
 
-def median_ms(fn: Callable[[], object], number: int, repeat: int = 7) -> float:
-    runs = []
+def median_ms(fn: Callable[[], object], number: int, repeat: int = 7) -> tuple[float, float]:
+    """Median over ``repeat`` runs of the mean wall and CPU time of ``number`` calls [ms]."""
+    wall, cpu = [], []
     for _ in range(repeat):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.thread_time()
         for _ in range(number):
             fn()
-        runs.append((time.perf_counter() - t) / number * 1e3)
-    return statistics.median(runs)
+        wall.append((time.perf_counter() - t) / number * 1e3)
+        cpu.append((time.thread_time() - c) / number * 1e3)
+    return statistics.median(wall), statistics.median(cpu)
+
+
+def fmt(t: tuple[float, float]) -> str:
+    return f"{t[0]:7.2f} ms wall {t[1]:7.2f} ms cpu"
 
 
 def ten_people(sim: Simulator, seed: int = 0) -> list[TruePerson]:
@@ -71,10 +77,12 @@ def scan_case() -> None:
     ref = median_ms(lambda: lidar.points(reference_ranges(lidar, local), rng), 5)
     agree = np.allclose(lidar.ranges(local), reference_ranges(lidar, local))
     print(f"lidar scan, 16 x 1800 rays, queuing + 10 people ({cols.count} primitives):")
-    print(f"  shared-azimuth cast + points : {fast:7.2f} ms  (target {SCAN_TARGET_MS} ms)")
-    print(f"    of which ranges            : {ranges:7.2f} ms")
-    print(f"  plain per-ray cast + points  : {ref:7.2f} ms  (same scan: {agree})")
-    print(f"  ratio plain / shared         : {ref / fast:7.1f} x")
+    print(f"  shared-azimuth cast + points : {fmt(fast)}  (target {SCAN_TARGET_MS} ms)")
+    print(f"    of which ranges            : {fmt(ranges)}")
+    print(f"  plain per-ray cast + points  : {fmt(ref)}  (same scan: {agree})")
+    print(
+        f"  ratio plain / shared         : {ref[0] / fast[0]:7.1f} x wall {ref[1] / fast[1]:5.1f} x cpu"
+    )
 
 
 def frame_case() -> None:
@@ -84,20 +92,20 @@ def frame_case() -> None:
     phases = [0.0] * len(people)
     t = median_ms(lambda: r.render(pose, people, phases), 20)
     print("camera frame 640 x 480 with depth:")
-    print(f"  queuing + 10 people          : {t:7.2f} ms  (target {FRAME_TARGET_MS} ms)")
+    print(f"  queuing + 10 people          : {fmt(t)}  (target {FRAME_TARGET_MS} ms)")
     for name in scenario_names():
         s = Simulator(name, seed=0)
-        print(f"  {name:<28} : {median_ms(s.render_camera, 20):7.2f} ms")
+        print(f"  {name:<28} : {fmt(median_ms(s.render_camera, 20))}")
 
 
 def episode_case() -> None:
     print("90 s episode at 10 Hz, LiDAR every tick, camera at 2 Hz, straight driver:")
     for name in scenario_names():
-        walls = []
+        walls, cpus = [], []
         for _ in range(3):
             sim = Simulator(name, {"camera_rate": 2.0}, seed=0)
             driver = StraightDriver()
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.thread_time()
             frame, _ = sim.reset(seed=0, options={"goal": (30.0, 0.0)})  # behind the far wall
             frames = 0
             truncated = False
@@ -106,9 +114,10 @@ def episode_case() -> None:
                 sim.episode_sample()
                 frames += frame.image is not None
             walls.append(time.perf_counter() - t0)
+            cpus.append(time.thread_time() - c0)
         print(
-            f"  {name:<28} : {statistics.median(walls):7.2f} s   (target {EPISODE_TARGET_S} s; "
-            f"{sim.steps} steps, {frames} frames)"
+            f"  {name:<28} : {statistics.median(walls):7.2f} s wall {statistics.median(cpus):7.2f}"
+            f" s cpu  (target {EPISODE_TARGET_S} s; {sim.steps} steps, {frames} frames)"
         )
 
 

@@ -158,10 +158,10 @@ class Canvas:
         if oid is not None:
             cv2.circle(self.ids, cc, rr, oid, -1, cv2.LINE_8, SHIFT)
 
-    def polylines(self, segments_uv: list[np.ndarray], color: Color, width: int = 1) -> None:
-        """Colour-only line segments, e.g. floor markings; each item is (2, 2) pixels."""
-        if segments_uv:
-            pts = [self._fix(s) for s in segments_uv]
+    def polylines(self, segments_uv: FloatArray, color: Color, width: int = 1) -> None:
+        """Colour-only line segments, e.g. floor markings: (L, 2, 2) pixels."""
+        if len(segments_uv):
+            pts = list(self._fix(segments_uv))
             cv2.polylines(self.rgb, pts, False, color, width, cv2.LINE_AA, SHIFT)
 
     # -- depth -----------------------------------------------------------------------------
@@ -181,5 +181,4 @@ class Canvas:
             vals += np.float32(c)
             np.copyto(inv[y0:y1, x0:x1], vals, where=won)
         with np.errstate(divide="ignore"):
-            depth = np.where(inv > 1e-9, 1.0 / inv, np.inf).astype(np.float32)
-        return depth
+            return np.float32(1.0) / inv  # inf where nothing (inverse depth 0)

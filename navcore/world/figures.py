@@ -175,12 +175,14 @@ def draw_person(
         if what < 2:
             sd = "lr"[what]
             line(P[f"hip_{sd}"], P[f"foot_{sd}"], 0.13 * px, trousers, oid, track=False)
-            circle(P[f"foot_{sd}"], 0.055 * px, (35, 30, 30), None)
+            if px > 40:  # shoes and hands are sub-pixel further away
+                circle(P[f"foot_{sd}"], 0.055 * px, (35, 30, 30), None)
         elif what < 4:
             sd = "lr"[what - 2]
             line(P[f"sh_{sd}"], P[f"el_{sd}"], 0.09 * px, shirt_c, oid, track=False)
             line(P[f"el_{sd}"], P[f"ha_{sd}"], 0.075 * px, skin, oid, track=False)
-            circle(P[f"ha_{sd}"], 0.045 * px, skin, None)
+            if px > 40:
+                circle(P[f"ha_{sd}"], 0.045 * px, skin, None)
             if sd == "r":
                 _held(canvas, person.activity, P["ha_r"], px)
         elif what == 4:
@@ -192,7 +194,7 @@ def draw_person(
             discs.sort(key=lambda q: -q[0])
             for _, c_uv, col, r in discs:
                 circle(c_uv, r * px, col, oid, track=False)
-            if face_z < hair_z:  # the face is toward the camera
+            if face_z < hair_z and px > 30:  # the face is toward the camera
                 for ez, e_uv in ((eye_lz, eye_l), (eye_rz, eye_r)):
                     if ez < Z["head"] + 0.02:
                         circle(e_uv, 0.016 * px, (25, 25, 30), None)

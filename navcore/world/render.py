@@ -33,6 +33,8 @@ GLASS_COLOR = (150, 200, 225)
 FLOOR_COLOR = np.array([168, 160, 150], dtype=np.float64)
 SKY_TOP, SKY_HORIZON = np.array([120, 160, 210.0]), np.array([215, 228, 240.0])
 FOG = np.array([200, 205, 210], dtype=np.float64)
+_FOG = (200.0, 205.0, 210.0)
+_LIGHT = (0.35, -0.55, 0.76)
 
 
 @dataclass(frozen=True)
@@ -103,13 +105,13 @@ class View:
         """Lambert-shaded, fogged colour of a surface [RGB 0..255]."""
         k = 1.0
         if normal_map is not None:
-            k = 0.62 + 0.38 * max(float(np.dot(normal_map, LIGHT)), 0.0)
-        col = np.asarray(color, dtype=np.float64) * k
-        if self.fog > 0:
-            f = 1.0 - math.exp(-dist / self.fog)
-            col = col * (1 - f) + FOG * f
-        c = np.clip(col, 0, 255)
-        return (int(c[0]), int(c[1]), int(c[2]))
+            n = normal_map
+            lit = float(n[0]) * _LIGHT[0] + float(n[1]) * _LIGHT[1] + float(n[2]) * _LIGHT[2]
+            k = 0.62 + 0.38 * max(lit, 0.0)
+        f = 1.0 - math.exp(-dist / self.fog) if self.fog > 0 else 0.0
+        g = k * (1.0 - f)
+        r, gr, b = (min(max(int(c * g + h * f), 0), 255) for c, h in zip(color, _FOG, strict=True))
+        return (r, gr, b)
 
 
 def clip_near(p_cam: FloatArray, near: float) -> FloatArray:
@@ -312,8 +314,7 @@ class Renderer:
         )
         a2 = np.where((a[:, 2] < view.near)[:, None], a + t[:, None] * (b - a), a)
         b2 = np.where((b[:, 2] < view.near)[:, None], a + t[:, None] * (b - a), b)
-        uv = [np.stack([ua, ub]) for ua, ub in zip(view.uv(a2), view.uv(b2), strict=True)]
-        canvas.polylines(uv, (140, 133, 124), 1)
+        canvas.polylines(np.stack([view.uv(a2), view.uv(b2)], axis=1), (140, 133, 124), 1)
 
     def render(
         self,
