@@ -121,7 +121,8 @@ class PropSpec:
 @dataclass(frozen=True)
 class GroupSpec:
     """People walking side by side: the group centre follows the waypoints and the
-    members keep ``spacing`` apart across the walking direction (in member order)."""
+    members keep ``spacing`` apart across the walking direction, in the order they are
+    listed in ``people``, from the right of the walking direction to the left."""
 
     id: str
     waypoints: tuple[tuple[float, float], ...]
