@@ -108,7 +108,11 @@ class Simulator:
         self.time_limit = config.time_limit or self.scenario.time_limit
         rate = config.camera_rate
         self._camera_every = max(round(1.0 / (rate * config.dt)), 1) if rate > 0 else 0
-        self._init_state(self.scenario.robot.start, np.array(self.scenario.robot.goal, float))
+        # A usable state before the first reset, drawn from its own generator so that the
+        # first reset() continues from a fresh stream: Simulator(seed=s).reset() is the same
+        # episode as reset(seed=s).
+        goal = np.array(self.scenario.robot.goal, dtype=np.float64)
+        self._init_state(self.scenario.robot.start, goal, np.random.default_rng(seed))
 
     # -- setup -----------------------------------------------------------------------------
     def _static_columns(self) -> Columns:
@@ -123,10 +127,10 @@ class Simulator:
             box_z=np.array([[p.elevation, p.elevation + p.size[2]] for p in props]).reshape(-1, 2),
         )
 
-    def _init_state(self, start: Pose2D, goal: FloatArray) -> None:
+    def _init_state(self, start: Pose2D, goal: FloatArray, rng: np.random.Generator) -> None:
         self.robot = RobotBase(self.config.robot, start)
-        self.odometry = Odometry(self.config.odometry, start, self.rng)
-        self.people = People(self.scenario, self.config.people, rng=self.rng)
+        self.odometry = Odometry(self.config.odometry, start, rng)
+        self.people = People(self.scenario, self.config.people, rng=rng)
         self._goal = np.asarray(goal, dtype=np.float64).reshape(2)
         self.time = 0.0
         self.steps = 0
@@ -153,7 +157,7 @@ class Simulator:
             x, y, th = (float(v) for v in opts["start"])
             start = Pose2D(x, y, th)
         goal = np.asarray(opts.get("goal", self.scenario.robot.goal), dtype=np.float64)
-        self._init_state(start, goal)
+        self._init_state(start, goal, self.rng)
         frame = self._sense(camera=self._camera_every > 0)
         return frame, self._info(frame)
 

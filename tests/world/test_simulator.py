@@ -101,3 +101,14 @@ def test_config_from_mapping_checks_names_and_types() -> None:
         SimConfig.from_mapping({"speed": 1})
     with pytest.raises(ConfigError):
         SimConfig.from_mapping({"robot": {"holonomic": "yes"}})
+
+
+def test_constructor_seed_and_reset_seed_give_the_same_episode() -> None:
+    a = Simulator("walking-talk", {"camera_rate": 0.0}, seed=4)
+    fa, _ = a.reset()
+    b = Simulator("walking-talk", {"camera_rate": 0.0})
+    fb, _ = b.reset(seed=4)
+    assert np.array_equal(fa.points, fb.points)
+    for _ in range(5):
+        sa, sb = a.step(VelocityCommand(0.5, 0.1))[0], b.step(VelocityCommand(0.5, 0.1))[0]
+        assert np.array_equal(sa.points, sb.points) and sa.odom == sb.odom
