@@ -188,6 +188,9 @@ class SocialSelector:
         if request.people:
             pos = np.array([p.position for p in request.people], dtype=np.float64).reshape(-1, 2)
             vel = np.array([p.velocity for p in request.people], dtype=np.float64).reshape(-1, 2)
+            # Standing people's tracked velocities are noise: propagating them for seconds
+            # would walk them into paths they will never reach.
+            vel[np.linalg.norm(vel, axis=1) < o.static_speed] = 0.0
             at = pos[None] + t[:, None, None] * vel[None]  # (N, P, 2) where they will be
             gap = np.linalg.norm(at - xy[:, None], axis=-1) - o.half_width - o.person_radius
             ramp = np.clip(1.0 - gap / o.personal_space, 0.0, 1.0) ** 2

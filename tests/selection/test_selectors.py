@@ -176,6 +176,18 @@ def bump_between(offset: float, x0: float, x1: float) -> np.ndarray:
     return bump(offset, x0, x1)
 
 
+def test_social_does_not_walk_standing_people_on_their_velocity_noise() -> None:
+    cands = candidates(0.0, -1.5)
+    still = [person(4, 6.0, 3.6, DOWN)]
+    jittery = [person(4, 6.0, 3.6, DOWN, velocity=(0.0, -0.35))]  # a tracker's noise
+    walking = [person(4, 6.0, 3.6, DOWN, velocity=(0.0, -0.6))]
+    assert SocialSelector().select(request(cands, still)).index == 0
+    assert SocialSelector().select(request(cands, jittery)).index == 0
+    # Walking toward the route, the person is on the straight path when the robot gets
+    # there (6 s, the propagation horizon): the right-hand path keeps clear.
+    assert SocialSelector().select(request(cands, walking)).index == 1
+
+
 def test_social_without_people_takes_the_shortest() -> None:
     cands = candidates(2.0, 0.3, -1.0)
     sel = SocialSelector().select(request(cands))
