@@ -179,11 +179,15 @@ class ByteTracker:
         *,
         det_xy: FloatArray | None = None,
         track_xy: Mapping[int, FloatArray] | None = None,
+        camera_motion: Mapping[int, tuple[float, float, float]] | None = None,
     ) -> list[TrackOutput]:
         """Associate one frame's (N, 4) boxes and (N,) scores.
 
         det_xy: (N, 2) map positions of the boxes [m] (NaN where unknown); track_xy: track
         id -> (2,) predicted map position now [m]. Both optional (the 3D stage is skipped).
+        camera_motion: track id -> (du, dv [px], scale) by which the camera's own motion since
+        the last frame moved and scaled the track's box (camera-motion compensation, as in
+        BoT-SORT), applied to the Kalman prediction.
         Returns every track matched to a box in this frame, new unconfirmed ones included
         (``confirmed`` False), ordered by track id.
         """
@@ -195,6 +199,14 @@ class ByteTracker:
         for t in self.tracks:
             t.det_index = -1
         self._predict_all()
+        if camera_motion:
+            for t in self.tracks:
+                m = camera_motion.get(t.track_id)
+                if m is not None:
+                    t.mean = t.mean.copy()
+                    t.mean[0] += m[0]
+                    t.mean[1] += m[1]
+                    t.mean[3] *= m[2]
 
         high = np.flatnonzero(s >= opts.high_threshold)
         low = np.flatnonzero((s > opts.low_threshold) & (s < opts.high_threshold))

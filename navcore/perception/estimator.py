@@ -3,7 +3,8 @@
 "sensors" (the paper's human motion extraction): on each camera frame, the detector's
 boxes get LiDAR depth (k-means registration, with the predicted depth of a track that
 projects into the box as a prior) and odometry takes them into the map frame; ByteTrack
-associates the boxes with the tracks (its IoU stages, then map distance for what is left);
+associates the boxes with the tracks (its IoU stages on Kalman boxes moved by the camera's
+own motion from odometry, then map distance for what is left);
 each track's history gives smoothed positions, velocities and fused facing
 (``states.py``). On ticks without a camera image the tracks are only propagated (constant
 velocity), so ``update`` returns states at the tick rate. Positions are stamped with the
@@ -57,6 +58,8 @@ class SensorsEstimatorOptions:
     """RegistrationOptions fields"""
     states: Mapping[str, Any] = field(default_factory=dict)
     """StateOptions fields"""
+    cmc_depth: float = 5.0
+    """depth assumed for the camera-motion compensation of a track not yet registered [m]"""
     predict_time: float = 8.0
     """tracks unobserved for up to this long take part in the 3D association and give
     depth priors [s] (about ByteTrack's 40-frame buffer at 5 Hz)"""
@@ -92,6 +95,7 @@ class SensorsEstimator:
             make_options(StateOptions, o.states, where="perception.sensors.states")
         )
         self._confirmed: set[int] = set()
+        self._T_map_camera: FloatArray | None = None
         self.last_detections: list[PersonDetection] = []
         """the detections of the latest camera frame (for display)"""
         self.last_tracks: list[TrackOutput] = []
@@ -101,6 +105,7 @@ class SensorsEstimator:
         self.tracker.reset()
         self.builder.reset()
         self._confirmed.clear()
+        self._T_map_camera = None
         self.last_detections = []
         self.last_tracks = []
         reset = getattr(self.detector, "reset", None)
@@ -131,12 +136,15 @@ class SensorsEstimator:
             T_map_robot,
             prior_depth=self._prior_depth(boxes, predicted, camera, T_map_robot),
         )
+        T_map_camera = T_map_robot @ camera.T_robot_camera
         matched = self.tracker.update(
             boxes,
             scores,
             det_xy=reg.p_map[:, :2],
             track_xy={tid: p[:2] for tid, (p, _) in predicted.items()},
+            camera_motion=self._camera_motion(camera, T_map_camera),
         )
+        self._T_map_camera = T_map_camera
         self.last_tracks = matched
         live = self.tracker.live_ids
         self._confirmed = {t.track_id for t in self.tracker.tracks if t.activated} & live
@@ -150,6 +158,38 @@ class SensorsEstimator:
             self.builder.observe(
                 m.track_id, frame.stamp, reg.p_map[m.det_index], facing, det.facing_std
             )
+
+    def _camera_motion(
+        self, camera: CameraModel, T_map_camera: FloatArray
+    ) -> dict[int, tuple[float, float, float]]:
+        """Image shift and scale of each track's box caused by the camera's own motion
+        since the last camera frame (odometry), treating the person as still: their last
+        registered position, or the box centre's ray at ``cmc_depth`` for tracks without
+        one, is projected with the old and the new camera pose."""
+        prev = self._T_map_camera
+        tracks = self.tracker.tracks
+        if prev is None or not tracks:
+            return {}
+        anchors = np.empty((len(tracks), 3))
+        for i, t in enumerate(tracks):
+            hist = self.builder.tracks.get(t.track_id)
+            if hist is not None and hist.stamps:
+                anchors[i] = hist.fit()[0]
+            else:
+                ray = camera.backproject(t.mean[None, :2])[0]
+                p_cam = ray * (self.options.cmc_depth / max(ray[2], 1e-6))
+                anchors[i] = transform_points(prev, p_cam[None])[0]
+        p_old = transform_points(invert_transform(prev), anchors)
+        p_new = transform_points(invert_transform(T_map_camera), anchors)
+        uv_old, ok_old = camera.project_unclipped(p_old)
+        uv_new, ok_new = camera.project_unclipped(p_new)
+        out = {}
+        for i, t in enumerate(tracks):
+            if ok_old[i] and ok_new[i]:
+                du, dv = uv_new[i] - uv_old[i]
+                scale = float(np.clip(p_old[i, 2] / p_new[i, 2], 0.5, 2.0))
+                out[t.track_id] = (float(du), float(dv), scale)
+        return out
 
     def _prior_depth(
         self,

@@ -12,6 +12,7 @@ Choices made here, beyond the paper's sentence:
 - boxes are handled nearest first and a LiDAR return goes to one person at most: a far
   person's box overlapping a nearer person's takes only the returns the nearer one left
   (and none if fewer than ``min_points`` remain), so it does not jump onto the nearer body;
+  a box whose position still lands on a nearer box's person gets none;
 - when the box's track has a predicted depth (``prior_depth``), a cluster of at least
   ``min_points`` within ``prior_gate`` of it is taken instead of the dominant one (a person
   half hidden behind another keeps their own depth);
@@ -68,6 +69,11 @@ class RegistrationOptions:
     surface_offset: float | None = None
     """pushes the mean return from the body surface to its axis [m]; None: computed from
     body_radius and box_shrink_x for a cylinder"""
+    claim_margin: float = 0.15
+    """a registered person's returns are claimed in their box widened by this fraction of
+    its width on each side [-]"""
+    duplicate_distance: float = 0.3
+    """a box whose person lands this close to a nearer box's gets no position [m]"""
     prior_gate: float = 0.6
     """a cluster this close to the track's predicted depth is preferred to the dominant
     one [m]"""
@@ -200,7 +206,9 @@ class DepthRegistrar:
             # Nearest person first; each LiDAR return belongs to one person at most: the
             # returns at a registered person's depth anywhere in their (whole) box are
             # theirs, so a far box overlapping a nearer one is not given the nearer body.
-            in_full = _in_boxes(uv, full) if len(first) > 1 else None
+            claim_boxes = shrink_boxes(full, 1.0 + 2.0 * o.claim_margin, 1.0)
+            in_full = _in_boxes(uv, claim_boxes) if len(first) > 1 else None
+            done: list[int] = []
             claimed = np.zeros(len(p_cam), dtype=bool)
             for i in sorted(first, key=lambda k: first[k][1]):
                 idx = cand[i]
@@ -216,8 +224,12 @@ class DepthRegistrar:
                     claimed |= in_full[i] & (np.abs(p_cam[:, 2] - d_mean) <= o.merge_gap)
                 num_dom[i] = len(sel)
                 depth[i] = d_mean
-                p_robot[i] = transform_points(T_rl, p_l[sel]).mean(axis=0)
+                p_i = transform_points(T_rl, p_l[sel]).mean(axis=0)
+                if any(np.hypot(*(p_robot[j, :2] - p_i[:2])) < o.duplicate_distance for j in done):
+                    continue  # the same body as a nearer box: not this box's person
+                p_robot[i] = p_i
                 ok[i] = True
+                done.append(i)
             if o.offset and ok.any():
                 origin = T_rl[:2, 3]
                 ray = p_robot[ok, :2] - origin

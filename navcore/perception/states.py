@@ -13,7 +13,8 @@ one position). Here, per track id:
   ID switch: the track now follows someone else) the history restarts from the two, so the
   switch never shows as a velocity spike; otherwise it was an outlier and is dropped;
 - between observations the state is propagated at constant velocity and its
-  ``position_std`` grows; after ``hold_time`` without observation it is no longer reported;
+  ``position_std`` grows; after ``hold_time`` without observation it is no longer reported
+  (``hold_time_static`` for a pseudo-static one, which cannot be propagated);
 - body facing (map frame) is fused by a scalar Kalman filter on the circle.
 """
 
@@ -51,6 +52,8 @@ class StateOptions:
     """how far back ``HumanState.history`` reaches [s]"""
     hold_time: float = 1.0
     """a track unobserved for longer is not reported [s]"""
+    hold_time_static: float = 0.5
+    """the same for a pseudo-static track (no velocity yet, so it cannot be propagated) [s]"""
     measurement_std: float = 0.06
     """1-sigma of one registered position [m]"""
     age_std_rate: float = 0.5
@@ -193,6 +196,8 @@ class TrackHistory:
         if age > o.hold_time:
             return None
         pos, vel, var_factor, dynamic = self.fit()
+        if not dynamic and age > o.hold_time_static:
+            return None
         xy = pos[:2] + vel * age
         std = math.sqrt(o.measurement_std**2 * var_factor + (o.age_std_rate * age) ** 2)
         keep = np.fromiter(self.stamps, dtype=np.float64) >= now - o.history_time
