@@ -53,7 +53,7 @@ class CameraOptions:
     """to the robot's left [m]"""
     pitch: float = 0.0
     """downward tilt [deg]"""
-    panel: float = 1.0
+    panel: float = 1.5
     """walls are split into panels this long for the painter's ordering [m]"""
     tile: float = 1.0
     """floor tile size [m]; 0 = plain floor"""
