@@ -97,3 +97,63 @@ def test_two_people_crossing_keep_their_ids():
 def test_options_are_validated():
     with pytest.raises(ValueError):
         ByteTrackOptions(low_threshold=0.7, high_threshold=0.5)
+
+
+def test_map_distance_stage_keeps_a_box_that_jumped_past_any_overlap():
+    """5 Hz camera, a person crossing close by: the box moves 60 px per frame."""
+
+    def run(with_xy: bool) -> set[int]:
+        tracker = ByteTracker()
+        ids = set()
+        for f in range(6):
+            u = 100.0 + 60.0 * f
+            xy = np.array([[2.0, 1.0 - 0.3 * f]])  # its registered map position [m]
+            kw = {}
+            if with_xy:
+                kw = {
+                    "det_xy": xy,
+                    "track_xy": {
+                        t.track_id: np.array([2.0, 1.0 - 0.3 * f]) for t in tracker.tracks
+                    },
+                }
+            outs = tracker.update(np.array([box_at(u)]), np.array([0.9]), **kw)
+            ids |= {o.track_id for o in outs}
+        return ids
+
+    assert len(run(True)) == 1
+    assert len(run(False)) > 1  # IoU alone loses it
+
+
+def test_map_distance_stage_respects_the_gate():
+    tracker = ByteTracker(ByteTrackOptions(xy_gate=0.5))
+    tracker.update(np.array([box_at(100.0)]), np.array([0.9]))
+    tid = tracker.tracks[0].track_id
+    outs = tracker.update(
+        np.array([box_at(400.0)]),
+        np.array([0.9]),
+        det_xy=np.array([[3.0, 0.0]]),
+        track_xy={tid: np.array([2.0, 0.0])},
+    )
+    assert all(o.track_id != tid for o in outs)
+
+
+def test_camera_motion_compensation_keeps_ids_while_the_robot_turns():
+    """Five people side by side, 40 px apart; the robot turns, so every box slides 30 px
+    per frame, more than half the spacing: without compensation IoU hands them on."""
+
+    def run(compensate: bool) -> list[list[int]]:
+        tracker = ByteTracker()
+        rows = []
+        for f in range(10):
+            shift = 30.0 * f
+            boxes = np.array([box_at(100.0 + 40.0 * i + shift, w=22.0) for i in range(5)])
+            motion = (
+                {t.track_id: (30.0, 0.0, 1.0) for t in tracker.tracks} if compensate and f else None
+            )
+            outs = tracker.update(boxes, np.full(5, 0.9), camera_motion=motion)
+            rows.append([o.track_id for o in sorted(outs, key=lambda o: o.det_index)])
+        return rows
+
+    rows = run(True)
+    assert all(r == rows[0] for r in rows) and len(rows[0]) == 5
+    assert any(r != run(False)[0] for r in run(False))

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from navcore.errors import ConfigError
-from navcore.perception import PERCEPTION, SensorsEstimator
+from navcore.perception import PERCEPTION, SensorsEstimator, SensorsEstimatorOptions
 from navcore.perception.estimator import GroundTruthEstimator
 from navcore.perception.synthetic import MovingCrowd, person
 from navcore.types import HumanState, Pose2D
@@ -122,3 +122,26 @@ def test_ground_truth_visible_only_uses_the_camera_view():
     states = est.update(crowd.at(0.0).frame(ROBOT))
     assert [s.id for s in states] == [1]
     assert math.isclose(states[0].position_std, 0.01)
+
+
+def test_ids_hold_while_the_robot_turns_in_place():
+    """Five people side by side; the robot turns at 0.6 rad/s with a 5 Hz camera, so
+    their boxes slide about 40 px between frames: camera-motion compensation keeps IDs."""
+    crowd = MovingCrowd(tuple(person(i, 6.0, -1.6 + 0.8 * i) for i in range(5)))
+    est = SensorsEstimator(
+        SensorsEstimatorOptions(
+            detector={"plugin": "sim", "miss_rate": 0.0, "false_positive_rate": 0.0}
+        )
+    )
+    seen: set[int] = set()
+    rng = np.random.default_rng(0)
+    for k in range(16):
+        t = 0.1 * k
+        robot = Pose2D(0.0, 0.0, -0.4 + 0.6 * t)
+        frame = crowd.at(t).frame(robot, stamp=t, with_image=k % 2 == 0, rng=rng)
+        states = est.update(frame)
+        seen |= {s.id for s in states}
+        for s in states:
+            nearest = min(np.hypot(*(s.position - p.position)) for p in frame.truth.people)
+            assert nearest < 0.2
+    assert len(seen) == 5

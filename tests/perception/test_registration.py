@@ -108,3 +108,59 @@ def test_surface_offset_default_and_validation():
     assert RegistrationOptions(surface_offset=0.0).offset == 0.0
     with pytest.raises(ValueError):
         RegistrationOptions(box_shrink_x=0.0)
+
+
+def test_far_box_overlapping_a_nearer_person_never_gets_the_nearer_body():
+    robot = Pose2D(0.0, 0.0, 0.0)
+    near, far = person(1, 3.0, 0.0), person(2, 6.0, 0.35)  # far one half hidden
+    scene = SyntheticScene((near, far))
+    pts = scene.lidar(robot, T_RL, noise_std=0.0)
+    # the far box is over the whole far body, most of it hidden behind the near one
+    b_near, b_far = body_box(near, robot), body_box(far, robot)
+    reg = DepthRegistrar().register(pts, T_RL, CAM, np.array([b_far, b_near]), robot.matrix4())
+    assert reg.ok[1] and np.hypot(*(reg.p_map[1, :2] - near.position)) < 0.08
+    assert reg.ok[0] and np.hypot(*(reg.p_map[0, :2] - far.position)) < 0.15
+    # the same far box alone (no near box to claim the returns) takes the near body
+    alone = DepthRegistrar().register(pts, T_RL, CAM, b_far[None], robot.matrix4())
+    assert np.hypot(*(alone.p_map[0, :2] - near.position)) < 0.3
+
+
+def test_two_boxes_on_one_body_give_one_position():
+    robot = Pose2D(0.0, 0.0, 0.0)
+    p = person(1, 4.0, 0.0)
+    pts = SyntheticScene((p,)).lidar(robot, T_RL)
+    b = body_box(p, robot)
+    reg = DepthRegistrar().register(
+        pts, T_RL, CAM, np.array([b, b + np.array([1.0, 0.0, 1.0, 0.0])]), robot.matrix4()
+    )
+    assert reg.ok.sum() == 1
+
+
+def test_track_prior_picks_the_persons_cluster_over_a_bigger_one():
+    robot = Pose2D(0.0, 0.0, 0.0)
+    p = person(1, 3.0, 0.0)
+    wall = Wall((3.6, -4.0), (3.6, 4.0))
+    pts = SyntheticScene((p,), (wall,)).lidar(robot, T_RL)
+    box = body_box(p, robot) + np.array([-40.0, 0.0, 40.0, 0.0])  # mostly wall
+    plain = DepthRegistrar().register(pts, T_RL, CAM, box[None], robot.matrix4())
+    assert plain.p_map[0, 0] > 3.5  # the wall wins the vote
+    prior = np.array([2.8 - 0.3])  # the track's predicted surface depth (camera 0.3 m ahead)
+    reg = DepthRegistrar().register(pts, T_RL, CAM, box[None], robot.matrix4(), prior_depth=prior)
+    assert abs(reg.p_map[0, 0] - 3.0) < 0.1
+
+
+def test_box_cut_at_the_image_edge_is_extended_past_it():
+    robot = Pose2D(0.0, 0.0, 0.0)
+    # 90 deg camera 0.3 m ahead: a person 2.7 m ahead and 2.8 m left is half outside
+    p = person(1, 3.0, 2.75)
+    pts = SyntheticScene((p,)).lidar(robot, T_RL, noise_std=0.0)
+    cut = body_box(p, robot)
+    cut[0] = max(cut[0], 0.0)
+    assert body_box(p, robot)[0] < 0 < cut[2]
+    ext = DepthRegistrar().register(pts, T_RL, CAM, cut[None], robot.matrix4())
+    plain = DepthRegistrar(RegistrationOptions(edge_margin=-1.0)).register(
+        pts, T_RL, CAM, cut[None], robot.matrix4()
+    )
+    err_ext = np.hypot(*(ext.p_map[0, :2] - p.position))
+    err_plain = np.hypot(*(plain.p_map[0, :2] - p.position))
+    assert err_ext < 0.08 and err_ext < err_plain

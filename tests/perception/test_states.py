@@ -109,3 +109,11 @@ def test_stale_observations_are_ignored_and_forget_drops_tracks():
 def test_options_validation():
     with pytest.raises(ValueError):
         StateOptions(min_velocity_points=1)
+
+
+def test_pseudo_static_track_is_held_shorter_than_a_dynamic_one():
+    b = HumanStateBuilder(StateOptions(hold_time=1.0, hold_time_static=0.5))
+    b.observe(1, 0.0, np.array([1.0, 0.0, 1.0]))
+    walk(b, 2, [3.0, 0.0], [1.0, 0.0], np.arange(6) * 0.2)
+    assert [s.id for s in b.states(0.4)] == [1, 2]
+    assert [s.id for s in b.states(1.0 + 0.6)] == [2]
