@@ -84,8 +84,9 @@ class StackOptions:
     """control rate [Hz]"""
     plan_rate: float = 2.0
     """replanning rate [Hz]"""
-    goal_tolerance: float = 0.5
-    """[m]"""
+    goal_tolerance: float = 0.4
+    """[m]; inside the metrics' 0.5 m so that odometry drift never leaves a goal the
+    stack thinks reached short of the scored tolerance"""
     ground_truth_people: bool = False
     """ablation: take people from the simulator's ground truth"""
 

@@ -5,7 +5,7 @@
 stack:
   rate: 10.0              # control rate [Hz]
   plan_rate: 2.0          # replanning rate [Hz]
-  goal_tolerance: 0.5     # [m]
+  goal_tolerance: 0.4     # [m]; inside the metric's 0.5 m so odometry drift never leaves a reached goal unscored
   ground_truth_people: false  # ablation: people from the simulator instead of perception
 
 perception:
