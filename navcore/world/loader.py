@@ -9,7 +9,6 @@ and are found by name.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -17,7 +16,7 @@ import numpy as np
 import yaml
 
 from navcore.errors import ScenarioError
-from navcore.geometry import footprint_polygon, intersection_area, points_in_polygon, signed_area
+from navcore.geometry import footprint_polygon, intersection_area, points_in_polygon
 from navcore.types import Pose2D
 from navcore.world.schema import (
     ACTIVITIES,
@@ -32,6 +31,7 @@ from navcore.world.schema import (
     WallSpec,
     ZoneSpec,
 )
+from navcore.world.validation import Reader, segments_cross
 
 SCENARIO_DIR = Path(__file__).parent / "scenarios"
 
@@ -45,117 +45,7 @@ _PERSON = {"id", "activity", "position", "heading_deg", "waypoints", "speed", "a
 _ZONE = {"id", "kind", "polygon", "attach", "between", "width", "extend"}
 
 
-class _Reader:
-    """Typed field access that reports the file and the field path on failure."""
-
-    def __init__(self, source: str) -> None:
-        self.source = source
-
-    def fail(self, path: str, message: str) -> ScenarioError:
-        return ScenarioError(message, source=self.source, field=path)
-
-    def mapping(self, value: Any, path: str, allowed: set[str]) -> Mapping[str, Any]:
-        if not isinstance(value, Mapping):
-            raise self.fail(path, f"expected a mapping, got {type(value).__name__}")
-        unknown = sorted(str(k) for k in value if k not in allowed)
-        if unknown:
-            raise self.fail(path, f"unknown key(s) {unknown}; allowed: {sorted(allowed)}")
-        return value
-
-    def require(self, d: Mapping[str, Any], key: str, path: str) -> Any:
-        if key not in d or d[key] is None:
-            raise self.fail(f"{path}.{key}" if path else key, "missing required field")
-        return d[key]
-
-    def number(
-        self, value: Any, path: str, *, positive: bool = False, nonneg: bool = False
-    ) -> float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise self.fail(path, f"expected a number, got {value!r}")
-        x = float(value)
-        if not math.isfinite(x):
-            raise self.fail(path, f"expected a finite number, got {value!r}")
-        if positive and x <= 0:
-            raise self.fail(path, f"must be > 0, got {value!r}")
-        if nonneg and x < 0:
-            raise self.fail(path, f"must be >= 0, got {value!r}")
-        return x
-
-    def text(self, value: Any, path: str) -> str:
-        if not isinstance(value, str) or not value.strip():
-            raise self.fail(path, f"expected a non-empty string, got {value!r}")
-        return value.strip()
-
-    def choice(self, value: Any, path: str, options: tuple[str, ...]) -> str:
-        s = self.text(value, path)
-        if s not in options:
-            raise self.fail(path, f"unknown value '{s}'; expected one of {list(options)}")
-        return s
-
-    def boolean(self, value: Any, path: str) -> bool:
-        if not isinstance(value, bool):
-            raise self.fail(path, f"expected true or false, got {value!r}")
-        return value
-
-    def vector(self, value: Any, path: str, n: int) -> tuple[float, ...]:
-        if not isinstance(value, (list, tuple)) or len(value) != n:
-            raise self.fail(path, f"expected a list of {n} numbers, got {value!r}")
-        return tuple(self.number(v, f"{path}[{i}]") for i, v in enumerate(value))
-
-    def point(self, value: Any, path: str) -> tuple[float, float]:
-        x, y = self.vector(value, path, 2)
-        return (x, y)
-
-    def items(self, value: Any, path: str) -> list[Any]:
-        if value is None:
-            return []
-        if not isinstance(value, list):
-            raise self.fail(path, f"expected a list, got {type(value).__name__}")
-        return value
-
-    def points(self, value: Any, path: str, *, min_len: int = 1) -> tuple[tuple[float, float], ...]:
-        pts = tuple(self.point(v, f"{path}[{i}]") for i, v in enumerate(self.items(value, path)))
-        if len(pts) < min_len:
-            raise self.fail(path, f"needs at least {min_len} point(s), got {len(pts)}")
-        return pts
-
-    def color(self, value: Any, path: str) -> tuple[int, int, int]:
-        rgb = self.vector(value, path, 3)
-        if any(c < 0 or c > 255 for c in rgb):
-            raise self.fail(path, f"RGB components must be in 0..255, got {value!r}")
-        return (int(rgb[0]), int(rgb[1]), int(rgb[2]))
-
-    def polygon(self, value: Any, path: str) -> np.ndarray:
-        pts = np.array(self.points(value, path, min_len=3), dtype=np.float64)
-        area = signed_area(pts)
-        if abs(area) < 1e-6:
-            raise self.fail(path, "bad polygon: zero area (collinear or repeated vertices)")
-        if _self_intersects(pts):
-            raise self.fail(path, "bad polygon: edges cross each other (not a simple polygon)")
-        return pts if area > 0 else pts[::-1].copy()
-
-
-def _segments_cross(p1: np.ndarray, p2: np.ndarray, q1: np.ndarray, q2: np.ndarray) -> bool:
-    def orient(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> float:
-        return float((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]))
-
-    d1, d2 = orient(q1, q2, p1), orient(q1, q2, p2)
-    d3, d4 = orient(p1, p2, q1), orient(p1, p2, q2)
-    return (d1 * d2 < 0) and (d3 * d4 < 0)
-
-
-def _self_intersects(poly: np.ndarray) -> bool:
-    n = len(poly)
-    for i in range(n):
-        for j in range(i + 2, n):
-            if i == 0 and j == n - 1:
-                continue  # adjacent through the closing edge
-            if _segments_cross(poly[i], poly[(i + 1) % n], poly[j], poly[(j + 1) % n]):
-                return True
-    return False
-
-
-def _walls(r: _Reader, raw: Any) -> tuple[WallSpec, ...]:
+def _walls(r: Reader, raw: Any) -> tuple[WallSpec, ...]:
     out = []
     for i, item in enumerate(r.items(raw, "walls")):
         path = f"walls[{i}]"
@@ -170,7 +60,7 @@ def _walls(r: _Reader, raw: Any) -> tuple[WallSpec, ...]:
     return tuple(out)
 
 
-def _props(r: _Reader, raw: Any) -> tuple[PropSpec, ...]:
+def _props(r: Reader, raw: Any) -> tuple[PropSpec, ...]:
     out: list[PropSpec] = []
     for i, item in enumerate(r.items(raw, "props")):
         path = f"props[{i}]"
@@ -190,7 +80,7 @@ def _props(r: _Reader, raw: Any) -> tuple[PropSpec, ...]:
     return tuple(out)
 
 
-def _groups(r: _Reader, raw: Any) -> tuple[GroupSpec, ...]:
+def _groups(r: Reader, raw: Any) -> tuple[GroupSpec, ...]:
     out: list[GroupSpec] = []
     for i, item in enumerate(r.items(raw, "groups")):
         path = f"groups[{i}]"
@@ -207,7 +97,7 @@ def _groups(r: _Reader, raw: Any) -> tuple[GroupSpec, ...]:
     return tuple(out)
 
 
-def _people(r: _Reader, raw: Any, groups: tuple[GroupSpec, ...]) -> tuple[PersonSpec, ...]:
+def _people(r: Reader, raw: Any, groups: tuple[GroupSpec, ...]) -> tuple[PersonSpec, ...]:
     out: list[PersonSpec] = []
     group_ids = {g.id for g in groups}
     for i, item in enumerate(r.items(raw, "people")):
@@ -268,7 +158,7 @@ def _people(r: _Reader, raw: Any, groups: tuple[GroupSpec, ...]) -> tuple[Person
     return tuple(out)
 
 
-def _zones(r: _Reader, raw: Any, people: tuple[PersonSpec, ...]) -> tuple[ZoneSpec, ...]:
+def _zones(r: Reader, raw: Any, people: tuple[PersonSpec, ...]) -> tuple[ZoneSpec, ...]:
     out: list[ZoneSpec] = []
     ids = {p.id for p in people}
     for i, item in enumerate(r.items(raw, "zones")):
@@ -312,7 +202,7 @@ def _zones(r: _Reader, raw: Any, people: tuple[PersonSpec, ...]) -> tuple[ZoneSp
 
 
 def _check_robot(
-    r: _Reader, robot: RobotSpec, walls: tuple[WallSpec, ...], props: tuple[PropSpec, ...]
+    r: Reader, robot: RobotSpec, walls: tuple[WallSpec, ...], props: tuple[PropSpec, ...]
 ) -> None:
     fp = footprint_polygon(robot.start.x, robot.start.y, robot.start.theta)
     for p in props:
@@ -322,13 +212,13 @@ def _check_robot(
     for i, w in enumerate(walls):
         a, b = np.array(w.a), np.array(w.b)
         inside = points_in_polygon(np.stack([a, b]), fp).any()
-        if inside or any(_segments_cross(e[0], e[1], a, b) for e in edges):
+        if inside or any(segments_cross(e[0], e[1], a, b) for e in edges):
             raise r.fail("robot.start", f"the robot footprint crosses walls[{i}]")
 
 
 def parse_scenario(data: Any, *, source: str = "<memory>") -> Scenario:
     """Validate a parsed YAML document and build the ``Scenario``."""
-    r = _Reader(source)
+    r = Reader(source)
     d = r.mapping(data, "", _TOP) if data is not None else None
     if d is None:
         raise r.fail("", "the file is empty")
