@@ -1,5 +1,8 @@
 """Typed dependencies: the settings, a database session, the nav service, the operator.
 
+The cheap ones are ``async`` so that FastAPI runs them on the event loop instead of
+hopping to the thread pool for every request.
+
 ``ReaderDep`` guards reads (open on loopback, the token from elsewhere); ``OperatorDep``
 guards writes (the bearer token; without a configured token, loopback clients in
 development). Missing credentials give 401, a wrong token 403.
@@ -28,7 +31,7 @@ from app.storage.writer import DbWriter
 bearer_scheme = HTTPBearer(auto_error=False, description="ETIQUETTE_OPERATOR_TOKEN")
 
 
-def get_settings(conn: HTTPConnection) -> Settings:
+async def get_settings(conn: HTTPConnection) -> Settings:
     return conn.app.state.settings
 
 
@@ -37,22 +40,22 @@ def get_session(request: Request) -> Iterator[Session]:
         yield session
 
 
-def get_service(conn: HTTPConnection) -> NavService:
+async def get_service(conn: HTTPConnection) -> NavService:
     service = getattr(conn.app.state, "service", None)
     if service is None:
         raise ServiceUnavailable("the nav service is not running")
     return service
 
 
-def get_hub(conn: HTTPConnection) -> StreamHub:
+async def get_hub(conn: HTTPConnection) -> StreamHub:
     return conn.app.state.hub
 
 
-def get_writer(conn: HTTPConnection) -> DbWriter:
+async def get_writer(conn: HTTPConnection) -> DbWriter:
     return conn.app.state.writer
 
 
-def get_images(conn: HTTPConnection) -> ImageStore:
+async def get_images(conn: HTTPConnection) -> ImageStore:
     return conn.app.state.images
 
 
@@ -91,20 +94,20 @@ def check_token(settings: Settings, token: str | None, *, loopback: bool, write:
     raise AuthError(status.HTTP_401_UNAUTHORIZED, "an operator bearer token is required")
 
 
-def require_reader(conn: HTTPConnection, credentials: CredentialsDep) -> None:
+async def require_reader(conn: HTTPConnection, credentials: CredentialsDep) -> None:
     token = credentials.credentials if credentials is not None else None
     loopback = client_is_loopback(conn.client.host if conn.client else None)
-    check_token(get_settings(conn), token, loopback=loopback, write=False)
+    check_token(conn.app.state.settings, token, loopback=loopback, write=False)
 
 
-def require_operator(
+async def require_operator(
     conn: HTTPConnection,
     credentials: CredentialsDep,
     x_operator: Annotated[str | None, Header(max_length=100)] = None,
 ) -> Operator:
     token = credentials.credentials if credentials is not None else None
     loopback = client_is_loopback(conn.client.host if conn.client else None)
-    how = check_token(get_settings(conn), token, loopback=loopback, write=True)
+    how = check_token(conn.app.state.settings, token, loopback=loopback, write=True)
     name = (x_operator or "").strip() or ("operator" if how == "token" else "local")
     return Operator(name=name)
 

@@ -38,7 +38,7 @@ class ServiceState(SQLModel):
 
 
 @router.get("", response_model=list[ScenarioPublic])
-def read_scenarios(service: ServiceDep) -> list[ScenarioPublic]:
+async def read_scenarios(service: ServiceDep) -> list[ScenarioPublic]:
     """The scenarios the simulator can load."""
     return [ScenarioPublic(name=n, description=d) for n, d in service.factory.scenarios()]
 

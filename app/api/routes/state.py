@@ -21,7 +21,7 @@ STATE_SCHEMA = {
     response_class=Response,
     responses={200: {"content": {"application/json": {"schema": STATE_SCHEMA}}}},
 )
-def read_state(service: ServiceDep) -> Response:
+async def read_state(service: ServiceDep) -> Response:
     """The latest tick snapshot."""
     snap = service.latest
     if snap is None:

@@ -1,0 +1,296 @@
+"""Server load on loopback: the 10 Hz loop's punctuality under WebSocket and REST load.
+
+Starts ``etiquette serve`` (real time, the simulator, a trial running so the writer
+works too) as a separate process and measures three phases:
+
+1. baseline: no clients;
+2. 20 WebSocket clients on ``/api/live``;
+3. the same 20 clients plus REST reads at 100 requests/s (state, health, trials, one
+   trial, scenarios in turn), open loop.
+
+Per phase: late ticks (a tick starting more than 10 % of a period after its slot, plus
+skipped slots) from ``/api/health``, frames per second and missed frames per client,
+and REST latency percentiles. Targets: late ticks < 5 % with 20 clients; REST p99 < 50 ms
+at 100 requests/s.
+
+    python -m benchmarks.bench_server [--seconds 20] [--clients 20] [--rate 100]
+                                      [--server-cpu 1] [--client-cpu 0]
+
+The machine may be shared: repeat (``--repeat``), and read the medians.
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import json
+import os
+import socket
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+
+import httpx
+import numpy as np
+from websockets.asyncio.client import connect
+
+TOKEN = "bench-operator-token-0123456789"
+AUTH = {"Authorization": f"Bearer {TOKEN}"}
+SCENARIO = "walking-talk"
+LATE_TARGET = 0.05
+P99_TARGET_MS = 50.0
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def start_server(port: int, data_dir: str, cpu: int | None) -> subprocess.Popen[bytes]:
+    env = {
+        **os.environ,
+        "ETIQUETTE_DATA_DIR": data_dir,
+        "ETIQUETTE_OPERATOR_TOKEN": TOKEN,
+        "ETIQUETTE_SPEED": "1",
+    }
+    env.pop("DATABASE_URL", None)
+    cmd = [sys.executable, "-m", "app.cli", "serve", "--scenario", SCENARIO, "--port", str(port)]
+    if cpu is not None:
+        cmd = ["taskset", "-c", str(cpu), *cmd]
+    return subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
+@dataclass
+class Phase:
+    name: str
+    ticks: int = 0
+    late: int = 0
+    frames: list[int] = field(default_factory=list)
+    missed: list[int] = field(default_factory=list)
+    latencies: list[float] = field(default_factory=list)
+    by_url: dict[str, list[float]] = field(default_factory=dict)
+    errors: int = 0
+    seconds: float = 0.0
+
+    @property
+    def late_ratio(self) -> float:
+        return self.late / self.ticks if self.ticks else 0.0
+
+    def report(self) -> str:
+        parts = [
+            f"{self.name:<22} ticks {self.ticks:4d}  late {self.late:3d} "
+            f"({100 * self.late_ratio:5.2f} %, target < {100 * LATE_TARGET:.0f} %)"
+        ]
+        if self.frames:
+            fps = [f / self.seconds for f in self.frames]
+            parts.append(
+                f"  ws: {len(self.frames)} clients, {statistics.median(fps):5.2f} frames/s "
+                f"(min {min(fps):5.2f}), missed median {statistics.median(self.missed):.0f}"
+            )
+        if self.latencies:
+            ms = np.array(self.latencies) * 1e3
+            parts.append(
+                f"  rest: {len(ms)} requests ({len(ms) / self.seconds:5.1f}/s), "
+                f"p50 {np.percentile(ms, 50):5.1f} ms, p95 {np.percentile(ms, 95):5.1f} ms, "
+                f"p99 {np.percentile(ms, 99):5.1f} ms (target < {P99_TARGET_MS:.0f}), "
+                f"errors {self.errors}"
+            )
+            for url, values in sorted(self.by_url.items()):
+                v = np.array(values) * 1e3
+                parts.append(
+                    f"    {url:<26} p50 {np.percentile(v, 50):5.1f} ms, "
+                    f"p99 {np.percentile(v, 99):5.1f} ms"
+                )
+        return "\n".join(parts)
+
+
+class Bench:
+    def __init__(self, port: int) -> None:
+        self.base = f"http://127.0.0.1:{port}"
+        self.ws_url = f"ws://127.0.0.1:{port}/api/live"
+        self.http = httpx.AsyncClient(base_url=self.base, timeout=10)
+        self.trial_id: int | None = None
+
+    async def wait_up(self, timeout: float = 180.0) -> None:
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            try:
+                if (await self.http.get("/api/health")).status_code == 200:
+                    return
+            except httpx.TransportError:
+                pass
+            await asyncio.sleep(0.3)
+        raise RuntimeError("the server did not start")
+
+    async def loop_counters(self) -> tuple[int, int]:
+        nav = (await self.http.get("/api/health")).json()["nav"]
+        return nav["ticks"] + nav["skipped"], nav["late"] + nav["skipped"]
+
+    async def keep_navigating(self, stop: asyncio.Event) -> None:
+        """A trial at first; after it ends, goals back and forth so the stack keeps working."""
+        r = await self.http.post(
+            "/api/trials", json={"scenario": SCENARIO, "method": "social"}, headers=AUTH
+        )
+        r.raise_for_status()
+        self.trial_id = r.json()["id"]
+        goals = [(0.5, 0.0), (12.0, 0.0)]
+        k = 0
+        while not stop.is_set():
+            state = (await self.http.get("/api/state")).json()
+            if state["trial"] is None and state["status"] in ("goal_reached", "idle", "no_path"):
+                x, y = goals[k % 2]
+                k += 1
+                await self.http.post("/api/goals", json={"x": x, "y": y}, headers=AUTH)
+            await asyncio.sleep(0.5)
+
+    async def ws_client(self, stop: asyncio.Event, counts: list[int], k: int) -> None:
+        last = None
+        async with connect(self.ws_url, max_size=None, compression=None) as ws:
+            while not stop.is_set():
+                try:
+                    text = await asyncio.wait_for(ws.recv(), 1.0)
+                except TimeoutError:
+                    continue
+                seq = json.loads(text)["seq"]
+                counts[2 * k] += 1
+                if last is not None and seq > last + 1:
+                    counts[2 * k + 1] += seq - last - 1
+                last = seq
+
+    async def rest_load(self, stop: asyncio.Event, rate: float, phase: Phase) -> None:
+        urls = ["/api/state", "/api/health", "/api/trials?limit=20", "/api/scenarios"]
+        if self.trial_id is not None:
+            urls.append(f"/api/trials/{self.trial_id}")
+        limits = httpx.Limits(max_connections=50, max_keepalive_connections=50)
+        async with httpx.AsyncClient(base_url=self.base, timeout=10, limits=limits) as http:
+
+            async def one(url: str) -> None:
+                t0 = time.perf_counter()
+                try:
+                    r = await http.get(url)
+                    if r.status_code != 200:
+                        phase.errors += 1
+                except httpx.HTTPError:
+                    phase.errors += 1
+                dt = time.perf_counter() - t0
+                phase.latencies.append(dt)
+                phase.by_url.setdefault(url, []).append(dt)
+
+            tasks: set[asyncio.Task[None]] = set()
+            start = time.perf_counter()
+            n = 0
+            while not stop.is_set():
+                due = start + n / rate
+                delay = due - time.perf_counter()
+                if delay > 0:
+                    await asyncio.sleep(delay)
+                task = asyncio.create_task(one(urls[n % len(urls)]))
+                tasks.add(task)
+                task.add_done_callback(tasks.discard)
+                n += 1
+            if tasks:
+                await asyncio.gather(*tasks)
+
+    async def phase(self, name: str, seconds: float, clients: int, rate: float) -> Phase:
+        phase = Phase(name, seconds=seconds)
+        stop = asyncio.Event()
+        counts = [0] * (2 * clients)
+        workers = [asyncio.create_task(self.ws_client(stop, counts, k)) for k in range(clients)]
+        await asyncio.sleep(1.0)  # connected and streaming before the window opens
+        counts[:] = [0] * (2 * clients)
+        t0, l0 = await self.loop_counters()
+        if rate > 0:
+            workers.append(asyncio.create_task(self.rest_load(stop, rate, phase)))
+        await asyncio.sleep(seconds)
+        t1, l1 = await self.loop_counters()
+        phase.frames = counts[0::2]
+        phase.missed = counts[1::2]
+        stop.set()
+        await asyncio.gather(*workers)
+        phase.ticks, phase.late = t1 - t0, l1 - l0
+        return phase
+
+
+async def run(args: argparse.Namespace) -> list[Phase]:
+    port = free_port()
+    with tempfile.TemporaryDirectory(prefix="etiquette-bench-") as data:
+        proc = start_server(port, data, args.server_cpu)
+        try:
+            if args.client_cpu is not None:
+                os.sched_setaffinity(0, {args.client_cpu})
+            bench = Bench(port)
+            await bench.wait_up()
+            stop = asyncio.Event()
+            driver = asyncio.create_task(bench.keep_navigating(stop))
+            await asyncio.sleep(2.0)
+            phases = [
+                await bench.phase("baseline", args.seconds, 0, 0),
+                await bench.phase(f"{args.clients} ws clients", args.seconds, args.clients, 0),
+                await bench.phase(
+                    f"{args.clients} ws + {args.rate:.0f} req/s",
+                    args.seconds,
+                    args.clients,
+                    args.rate,
+                ),
+            ]
+            stop.set()
+            await driver
+            await bench.http.aclose()
+            return phases
+        finally:
+            proc.terminate()
+            proc.wait(30)
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--seconds", type=float, default=20.0, help="length of each phase")
+    parser.add_argument("--clients", type=int, default=20)
+    parser.add_argument("--rate", type=float, default=100.0, help="REST requests per second")
+    parser.add_argument("--repeat", type=int, default=1)
+    cpus = os.cpu_count() or 1
+    parser.add_argument(
+        "--server-cpu",
+        type=int,
+        default=1 if cpus > 1 else None,
+        help="pin the server to this CPU (taskset)",
+    )
+    parser.add_argument(
+        "--client-cpu",
+        type=int,
+        default=0 if cpus > 1 else None,
+        help="pin the load generator to this CPU",
+    )
+    args = parser.parse_args()
+    results = []
+    for i in range(args.repeat):
+        phases = asyncio.run(run(args))
+        print(f"run {i + 1}/{args.repeat} (machine may be shared)")
+        for p in phases:
+            print(p.report())
+        results.append(phases)
+    if args.repeat > 1:
+        print("medians over runs:")
+        for k, name in enumerate(p.name for p in results[0]):
+            late = statistics.median(r[k].late_ratio for r in results)
+            line = f"  {name:<22} late {100 * late:5.2f} %"
+            lat = [
+                np.percentile(np.array(r[k].latencies) * 1e3, 99) for r in results if r[k].latencies
+            ]
+            if lat:
+                line += f", REST p99 {statistics.median(lat):5.1f} ms"
+            print(line)
+    last = results[-1]
+    ok = last[1].late_ratio < LATE_TARGET and last[2].late_ratio < LATE_TARGET
+    if last[2].latencies:
+        ok = ok and float(np.percentile(np.array(last[2].latencies) * 1e3, 99)) < P99_TARGET_MS
+    print("targets met" if ok else "targets NOT met")
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
