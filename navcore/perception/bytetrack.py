@@ -297,6 +297,28 @@ class ByteTracker:
         self._correct([(tracks[r], int(dets[k])) for r, k in pairs], xyah, scores)
         return dets[rest]
 
+    def merge(self, new_id: int, old_id: int) -> TrackOutput:
+        """Hand the box of track ``new_id`` (matched in this frame) back to the lost track
+        ``old_id`` (a re-identification made by the caller, e.g. in 3D): the old track
+        takes the new one's Kalman state and match, the new track is removed."""
+        new = next(t for t in self.tracks if t.track_id == new_id)
+        old = next(t for t in self.tracks if t.track_id == old_id)
+        if old.det_index >= 0 or new.det_index < 0:
+            raise ValueError(f"cannot merge track {new_id} into {old_id}")
+        old.mean, old.cov, old.score = new.mean, new.cov, new.score
+        old.det_index, old.last_frame = new.det_index, self.frame_id
+        old.state, old.activated = TrackState.TRACKED, True
+        old.hits += 1
+        self.tracks.remove(new)
+        return TrackOutput(old.track_id, old.box, old.det_index, old.score, True)
+
+    def gate(self, track_id: int) -> float:
+        """The 3D association gate of a track now [m] (grows while it is lost)."""
+        o = self.options
+        t = next(t for t in self.tracks if t.track_id == track_id)
+        lost = max(self.frame_id - 1 - t.last_frame, 0)
+        return min(o.xy_gate + o.xy_gate_per_frame * lost, o.xy_gate_max)
+
     @property
     def live_ids(self) -> set[int]:
         """Ids of the tracks not yet removed (tracked, lost or unconfirmed)."""

@@ -4,7 +4,8 @@
 boxes get LiDAR depth (k-means registration, with the predicted depth of a track that
 projects into the box as a prior) and odometry takes them into the map frame; ByteTrack
 associates the boxes with the tracks (its IoU stages on Kalman boxes moved by the camera's
-own motion from odometry, then map distance for what is left);
+own motion from odometry, then map distance for what is left; a new track whose first
+position lands near a lost track's prediction is that person back and keeps the old ID);
 each track's history gives smoothed positions, velocities and fused facing
 (``states.py``). On ticks without a camera image the tracks are only propagated (constant
 velocity), so ``update`` returns states at the tick rate. Positions are stamped with the
@@ -24,10 +25,11 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from navcore.errors import ConfigError
 from navcore.perception.base import DETECTORS, PERCEPTION, Detector
-from navcore.perception.bytetrack import ByteTracker, ByteTrackOptions, TrackOutput
+from navcore.perception.bytetrack import ByteTracker, ByteTrackOptions, TrackOutput, TrackState
 from navcore.perception.camera import (
     CameraModel,
     invert_transform,
@@ -145,6 +147,7 @@ class SensorsEstimator:
             camera_motion=self._camera_motion(camera, T_map_camera),
         )
         self._T_map_camera = T_map_camera
+        matched = self._reidentify(matched, reg.ok, reg.p_map[:, :2], predicted)
         self.last_tracks = matched
         live = self.tracker.live_ids
         self._confirmed = {t.track_id for t in self.tracker.tracks if t.activated} & live
@@ -158,6 +161,33 @@ class SensorsEstimator:
             self.builder.observe(
                 m.track_id, frame.stamp, reg.p_map[m.det_index], facing, det.facing_std
             )
+
+    def _reidentify(
+        self,
+        matched: list[TrackOutput],
+        ok: npt.NDArray[np.bool_],
+        det_xy: FloatArray,
+        predicted: dict[int, tuple[FloatArray, float]],
+    ) -> list[TrackOutput]:
+        """A track with no position yet whose box registers near a lost track's predicted
+        position is that lost person back (their image box drifted away while hidden): the
+        lost track takes the box and keeps its ID."""
+        lost = {
+            t.track_id
+            for t in self.tracker.tracks
+            if t.state == TrackState.LOST and t.track_id in predicted
+        }
+        out = []
+        for m in matched:
+            if lost and ok[m.det_index] and m.track_id not in self.builder.tracks:
+                ids = sorted(lost)
+                dist = [float(np.hypot(*(predicted[i][0][:2] - det_xy[m.det_index]))) for i in ids]
+                k = int(np.argmin(dist))
+                if dist[k] <= self.tracker.gate(ids[k]):
+                    m = self.tracker.merge(m.track_id, ids[k])
+                    lost.discard(ids[k])
+            out.append(m)
+        return out
 
     def _camera_motion(
         self, camera: CameraModel, T_map_camera: FloatArray
