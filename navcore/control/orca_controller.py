@@ -21,7 +21,7 @@ below 0.55 m the nose can touch a wall the robot drives straight at.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,11 +37,12 @@ from navcore.control.base import (
     RobotState,
 )
 from navcore.control.drive import DriveLimits, limit_unicycle, to_holonomic, to_unicycle
-from navcore.control.footprint import footprint_extent, neighbour_extent
+from navcore.control.footprint import neighbour_extent
 from navcore.control.obstacles import ObstacleSet
 from navcore.control.orca import OrcaSolution, orca_velocity
 from navcore.control.recovery import Recovery, RecoveryOptions
 from navcore.control.responsibility import make_rule
+from navcore.control.safety import FootprintGuard
 from navcore.control.subgoal import lookahead_point, preferred_velocity
 from navcore.geometry import point_segment_distance
 from navcore.types import FloatArray, HumanState, VelocityCommand, wrap_angle
@@ -61,8 +62,9 @@ class OrcaOptions:
     half_length: float = 0.55  # [m] footprint, along the heading
     half_width: float = 0.25  # [m] footprint, across the heading
     footprint_margin: float = 0.35  # [rad] bearing margin of the extent (footprint.py)
-    footprint_obstacles: bool = False  # also against obstacles (narrow doors; in-place
-    # rotation near a wall may then touch it, so it is off by default)
+    footprint_obstacles: bool = True  # also against obstacles (passes narrow gaps; the
+    # footprint guard keeps turns in place from touching what is beside the robot)
+    guard: bool = True  # roll each command out and weaken it if the footprint would touch
     obstacle_margin: float = 0.05  # [m] added to the footprint's extent toward obstacles
     obstacle_radius: float = 0.61  # [m] disc against static obstacles
     # ORCA
@@ -112,6 +114,9 @@ class OrcaController:
             o.max_speed, o.max_reverse, o.max_yaw_rate, o.max_accel, o.max_yaw_accel
         )
         self.rule = make_rule(o.responsibility, max_share=o.max_share)
+        self._guard = FootprintGuard(
+            o.half_length, o.half_width, dt=o.time_step, person_radius=o.person_radius
+        )
         self.recovery = Recovery(
             RecoveryOptions(
                 o.progress_window,
@@ -168,6 +173,9 @@ class OrcaController:
         if behaviour is not None:
             cmd, blocked = self._recover(state, behaviour, people, segs)
             status = BLOCKED if blocked else RECOVERING
+        if o.guard:
+            pp = np.array([p.position for p in people], dtype=np.float64).reshape(-1, 2)
+            cmd, _weakened = self._guard.check(state.pose, cmd, segs, pp, self._limiter(state))
         return ControlOutput(cmd, subgoal, pref, sol.velocity, status, behaviour, sol.feasible)
 
     # ------------------------------------------------------------------ steps
@@ -195,12 +203,11 @@ class OrcaController:
         own_radius = o.radius
         if o.footprint and len(pp):
             rel = state.pose.inverse_transform_points(pp)
-            c, s = math.cos(state.pose.theta), math.sin(state.pose.theta)
-            dv = vel - pv  # the robot's velocity relative to each person, map frame
-            dv_robot = np.stack([c * dv[:, 0] + s * dv[:, 1], -s * dv[:, 0] + c * dv[:, 1]], 1)
+            # Whether a person will be passed is judged on the robot's intent (the
+            # preferred velocity), so a robot at rest in a gap can start through it.
             extent = neighbour_extent(
                 rel,
-                dv_robot,
+                self._to_robot(state, pref[None, :] - pv),
                 o.half_length,
                 o.half_width,
                 clearance=o.half_width + o.person_radius + o.safety_margin,
@@ -210,7 +217,7 @@ class OrcaController:
             own_radius = 0.0
         obstacle_radius: float | FloatArray = o.obstacle_radius
         if o.footprint_obstacles and obstacles is not None:
-            obstacle_radius = self._edge_radii(state, obstacles)
+            obstacle_radius = self._edge_radii(state, obstacles, pref)
         return orca_velocity(
             pos,
             vel,
@@ -228,19 +235,52 @@ class OrcaController:
             time_step=o.time_step,
         )
 
-    def _edge_radii(self, state: RobotState, obstacles: ObstacleSet) -> FloatArray:
-        """(V,) the footprint's extent toward the nearest point of each edge, capped by
-        ``obstacle_radius`` (footprint.py)."""
+    def _edge_radii(
+        self, state: RobotState, obstacles: ObstacleSet, pref: FloatArray
+    ) -> FloatArray:
+        """(V,) the footprint's extent toward each edge (footprint.py: toward the point
+        the robot will pass when it goes past the edge's nearest point at its preferred
+        velocity, else along the bearing), capped by ``obstacle_radius``."""
         o = self.options
         a = obstacles.points
         b = obstacles.points[obstacles.next]
         ab = b - a
         rel = state.position - a
         t = np.clip(np.sum(rel * ab, axis=1) / np.maximum(np.sum(ab * ab, axis=1), 1e-12), 0, 1)
-        closest = a + t[:, None] * ab - state.position
-        bearing = np.arctan2(closest[:, 1], closest[:, 0]) - state.pose.theta
-        extent = footprint_extent(bearing, o.half_length, o.half_width, margin=o.footprint_margin)
+        closest = a + t[:, None] * ab
+        rel_robot = state.pose.inverse_transform_points(closest)
+        pref_robot = self._to_robot(state, np.asarray(pref, dtype=np.float64)[None, :])
+        extent = neighbour_extent(
+            rel_robot,
+            np.broadcast_to(pref_robot, rel_robot.shape),
+            o.half_length,
+            o.half_width,
+            clearance=o.half_width + o.obstacle_margin,
+            margin=o.footprint_margin,
+        )
         return np.minimum(extent + o.obstacle_margin, o.obstacle_radius)
+
+    def _limiter(self, state: RobotState) -> Callable[[VelocityCommand], VelocityCommand]:
+        o = self.options
+        if o.holonomic:
+            bx, by = state.body_velocity
+
+            def holonomic(cmd: VelocityCommand) -> VelocityCommand:
+                c, s = math.cos(state.pose.theta), math.sin(state.pose.theta)
+                v_map = np.array([c * cmd.v - s * cmd.vy, s * cmd.v + c * cmd.vy])
+                return to_holonomic(
+                    v_map, state.pose.theta, (bx, by, state.yaw_rate), self.limits, dt=o.time_step
+                )
+
+            return holonomic
+        current = (state.forward_speed, state.yaw_rate)
+        return lambda cmd: limit_unicycle(cmd.v, cmd.w, current, self.limits, o.time_step)
+
+    @staticmethod
+    def _to_robot(state: RobotState, v_map: FloatArray) -> FloatArray:
+        """(N, 2) map-frame vectors rotated into the robot frame."""
+        c, s = math.cos(state.pose.theta), math.sin(state.pose.theta)
+        return np.stack([c * v_map[:, 0] + s * v_map[:, 1], -s * v_map[:, 0] + c * v_map[:, 1]], 1)
 
     def _drive(
         self, state: RobotState, velocity: FloatArray, face: float

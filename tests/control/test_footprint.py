@@ -10,8 +10,9 @@ from hypothesis import strategies as st
 
 from navcore.control import OrcaController, OrcaOptions
 from navcore.control.footprint import footprint_extent
+from navcore.control.safety import FootprintGuard
 from navcore.geometry import footprint_polygon, point_polygon_distance
-from navcore.types import HumanState
+from navcore.types import HumanState, Pose2D, VelocityCommand
 
 from .test_controller import drive
 
@@ -65,9 +66,34 @@ def test_footprint_passes_a_gap_that_the_circumscribed_disc_cannot():
 def test_footprint_obstacles_pass_a_narrow_door():
     door = np.array([[[3.0, 0.5], [3.0, 5.0]], [[3.0, -0.5], [3.0, -5.0]]])
     path = np.array([[0.0, 0.0], [6.0, 0.0]])
-    narrow, _ = drive(
-        OrcaController(OrcaOptions(footprint_obstacles=True)), path, steps=150, obstacles=door
+    narrow, log = drive(OrcaController(OrcaOptions()), path, steps=150, obstacles=door)
+    disc, _ = drive(
+        OrcaController(OrcaOptions(footprint_obstacles=False)), path, steps=150, obstacles=door
     )
-    disc, _ = drive(OrcaController(OrcaOptions()), path, steps=150, obstacles=door)
+    guard = FootprintGuard()
+    assert all(guard.clearance(p, door, np.zeros((0, 2))) > 0.0 for p, _, _ in log)
     assert narrow.x > 5.0
     assert disc.x < 3.0
+
+
+def test_guard_refuses_a_turn_that_swings_the_nose_into_a_wall():
+    guard = FootprintGuard()
+    wall = np.array([[[-3.0, 0.35], [3.0, 0.35]]])  # 0.1 m beside the robot's left side
+    pose = Pose2D(0.0, 0.0, 0.0)
+    cmd, weakened = guard.check(pose, VelocityCommand(0.0, 1.0), wall, np.zeros((0, 2)))
+    assert weakened and cmd.w == 0.0
+    # Driving along the wall is fine, and so is turning away when there is room.
+    cmd, weakened = guard.check(pose, VelocityCommand(0.5, 0.0), wall, np.zeros((0, 2)))
+    assert not weakened and cmd.v == 0.5
+    far = np.array([[[-3.0, 2.0], [3.0, 2.0]]])
+    cmd, weakened = guard.check(pose, VelocityCommand(0.0, 1.0), far, np.zeros((0, 2)))
+    assert not weakened
+
+
+def test_guard_stops_short_of_a_person():
+    guard = FootprintGuard()
+    person = np.array([[0.55 + 0.2 + 0.06, 0.0]])  # 6 cm ahead of the nose
+    cmd, weakened = guard.check(
+        Pose2D(0, 0, 0), VelocityCommand(0.8, 0.0), np.zeros((0, 2, 2)), person
+    )
+    assert weakened and cmd.v == 0.0
