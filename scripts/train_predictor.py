@@ -51,6 +51,12 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     ap.add_argument("--latent", type=int, default=16)
     ap.add_argument("--short-track-prob", type=float, default=0.2)
     ap.add_argument("--noise-std", type=float, default=0.03, help="max observation noise [m]")
+    ap.add_argument(
+        "--mean-weight",
+        type=float,
+        default=0.0,
+        help="weight of the all-samples error beside the best-of-K one (gathers samples)",
+    )
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--out", type=Path, default=DEFAULT_WEIGHTS)
@@ -72,11 +78,14 @@ def build_windows(args: argparse.Namespace) -> WindowSet:
     return WindowSet.concat(parts)
 
 
-def variety_loss(pred: torch.Tensor, truth: torch.Tensor) -> torch.Tensor:
-    """Best-of-K loss: pred (B, K, T, 2), truth (B, T, 2)."""
+def variety_loss(pred: torch.Tensor, truth: torch.Tensor, mean_weight: float = 0.0) -> torch.Tensor:
+    """Best-of-K loss (+ ``mean_weight`` x the error of all K): pred (B, K, T, 2), truth (B, T, 2)."""
     err = torch.linalg.vector_norm(pred - truth[:, None], dim=-1)  # (B, K, T)
     per_sample = err.mean(dim=-1) + 0.5 * err[..., -1]
-    return per_sample.min(dim=1).values.mean()
+    loss = per_sample.min(dim=1).values.mean()
+    if mean_weight > 0.0:
+        loss = loss + mean_weight * per_sample.mean()
+    return loss
 
 
 def train(args: argparse.Namespace, data: WindowSet) -> tuple[TrajectoryModel, list[float]]:
@@ -106,7 +115,7 @@ def train(args: argparse.Namespace, data: WindowSet) -> tuple[TrajectoryModel, l
         idx = torch.randint(len(data), (args.batch,), generator=gen)
         z = torch.randn((args.batch, args.k, cfg.latent), generator=gen)
         pred = model(ego[idx], nb[idx], mask[idx], speed[idx], z)
-        loss = variety_loss(pred, fut[idx])
+        loss = variety_loss(pred, fut[idx], args.mean_weight)
         opt.zero_grad(set_to_none=True)
         loss.backward()
         torch.nn.utils.clip_grad_norm_(model.parameters(), 5.0)

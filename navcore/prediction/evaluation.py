@@ -30,9 +30,11 @@ class DisplacementErrors:
     fde: float
     """minFDE_K [m]"""
     count: int
+    mean_ade: float = float("nan")
+    """ADE averaged over all K samples [m]: how tightly the samples gather round the truth"""
 
     def as_dict(self) -> dict[str, float | int]:
-        return {"ade": self.ade, "fde": self.fde, "count": self.count}
+        return {"ade": self.ade, "fde": self.fde, "mean_ade": self.mean_ade, "count": self.count}
 
 
 def best_of_k(samples: FloatArray, truth: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -100,7 +102,7 @@ def evaluate(
     evaluated with the same ``seed``); the future is compared with the true positions.
     """
     rng = np.random.default_rng(seed)
-    ades, fdes = [], []
+    ades, fdes, means = [], [], []
     for ep in episodes:
         noise = rng.normal(0.0, noise_std, ep.positions.shape) if noise_std > 0 else None
         for t in window_ends(ep, pred_len=round(HORIZON / STEP), stride=stride):
@@ -111,10 +113,13 @@ def evaluate(
             if t + steps * k >= ep.num_steps:
                 continue
             truth = ep.positions[t + k : t + steps * k + 1 : k].transpose(1, 0, 2)
-            ade, fde = best_of_k(pred.samples.astype(np.float64), truth)
+            samples = pred.samples.astype(np.float64)
+            ade, fde = best_of_k(samples, truth)
             ades.append(ade)
             fdes.append(fde)
+            means.append(np.linalg.norm(samples - truth[:, None], axis=-1).mean(axis=(1, 2)))
     if not ades:
         return DisplacementErrors(float("nan"), float("nan"), 0)
     a, f = np.concatenate(ades), np.concatenate(fdes)
-    return DisplacementErrors(float(a.mean()), float(f.mean()), len(a))
+    m = float(np.concatenate(means).mean())
+    return DisplacementErrors(float(a.mean()), float(f.mean()), len(a), mean_ade=m)
