@@ -14,6 +14,7 @@ from sqlalchemy.exc import DataError, DBAPIError, IntegrityError, OperationalErr
 
 from app.api.routes import (
     camera,
+    console,
     goals,
     health,
     live,
@@ -28,7 +29,7 @@ from app.nav.commands import CommandError
 log = logging.getLogger(__name__)
 
 api_router = APIRouter()
-for module in (health, scenarios, state, goals, trials, selections, safety, live, camera):
+for module in (health, scenarios, state, goals, trials, selections, safety, live, camera, console):
     api_router.include_router(module.router)
 
 
