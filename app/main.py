@@ -1,8 +1,9 @@
 """The FastAPI application: API under /api, the console (web/) at /, the nav service.
 
 The lifespan applies the migrations, marks trials a crashed server left running as
-aborted (scoring what they logged), starts the database writer and the nav service
-thread, and stops both on shutdown. ``create_app`` takes the settings and, for tests, a
+aborted (scoring what they logged), starts the database writer, the nav service thread
+and the viser 3D view (its own port, ``app.state.viewer``; a view that fails to start is
+logged and the server runs without it), and stops them on shutdown. ``create_app`` takes the settings and, for tests, a
 ``NavFactory``; ``etiquette serve`` runs it under uvicorn.
 """
 
@@ -25,6 +26,7 @@ from app.nav.hub import StreamHub
 from app.nav.service import NavService, ServiceOptions
 from app.storage.images import ImageStore
 from app.storage.writer import DbWriter
+from app.viewer import ViewerOptions, ViserView
 
 log = logging.getLogger(__name__)
 
@@ -43,6 +45,41 @@ def service_options(settings: Settings) -> ServiceOptions:
         max_speed=settings.MANUAL_MAX_SPEED,
         max_yaw_rate=settings.MANUAL_MAX_YAW_RATE,
     )
+
+
+def viewer_options(settings: Settings) -> ViewerOptions:
+    return ViewerOptions(
+        host=settings.HOST,
+        port=settings.VISER_PORT,
+        rate=settings.VISER_RATE,
+        token=settings.operator_token,
+        command_timeout=min(settings.COMMAND_TIMEOUT, 10.0),
+    )
+
+
+def start_viewer(service: NavService, settings: Settings) -> ViserView | None:
+    """The 3D view as a sink of ``service``; None when disabled or when it cannot start."""
+    if not settings.VISER_ENABLED:
+        return None
+    view = ViserView(service, viewer_options(settings))
+    try:
+        view.start()
+    except Exception as exc:
+        log.warning("the 3D view did not start (%s); the server runs without it", exc)
+        try:
+            view.stop()
+        except Exception:
+            log.debug("stopping a half-started 3D view failed", exc_info=True)
+        return None
+    service.add_sink(view)
+    return view
+
+
+def stop_viewer(service: NavService, view: ViserView | None) -> None:
+    if view is None:
+        return
+    service.remove_sink(view)
+    view.stop()
 
 
 def create_app(
@@ -81,12 +118,15 @@ def create_app(
             engine.dispose()
             raise
         app.state.service = service
+        view = await run_in_threadpool(start_viewer, service, settings)
+        app.state.viewer = view
         if settings.operator_token is None:
             log.warning("no ETIQUETTE_OPERATOR_TOKEN: loopback clients may write")
         try:
             yield
         finally:
-            app.state.service = None
+            app.state.service = app.state.viewer = None
+            await run_in_threadpool(stop_viewer, service, view)
             await run_in_threadpool(service.stop)
             await run_in_threadpool(writer.stop)
             engine.dispose()
@@ -102,6 +142,7 @@ def create_app(
     )
     app.state.settings = settings
     app.state.service = None
+    app.state.viewer = None
     install_error_handlers(app)
     app.include_router(api_router, prefix="/api")
     if web_dir is not None and (web_dir / "index.html").is_file():

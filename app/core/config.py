@@ -42,7 +42,11 @@ class Settings(BaseSettings):
     HOST: str = "127.0.0.1"
     PORT: int = Field(default=8000, ge=0, le=65535)
     VISER_PORT: int = Field(default=8080, ge=0, le=65535)
-    """port of the 3D view (viser), started by a later issue's sink"""
+    """port of the 3D view (viser, on HOST); 0 = any free port; a busy one moves up"""
+    VISER_ENABLED: bool = True
+    """start the 3D view with the server"""
+    VISER_RATE: float = Field(default=10.0, ge=1.0, le=60.0)
+    """most 3D scene updates per second [Hz, wall time]"""
 
     DATA_DIR: Path = Path("data")
     """SQLite file, selection images (by content hash)"""
