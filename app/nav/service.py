@@ -549,7 +549,8 @@ class NavService:
         self.estopped = True
         self._tick_now = True
         self._event("estop", cmd.who)
-        return {"estop": True, "was": was}
+        # ``tick``: ticks run before the e-stop; every later tick commands zero
+        return {"estop": True, "was": was, "tick": self._ticks}
 
     def _do_Resume(self, cmd: c.Resume) -> dict[str, Any]:
         was_estop, was_paused = self.estopped, self.paused

@@ -64,10 +64,13 @@ def test_estop_commands_zero_at_once_and_refuses_goals(service: NavService) -> N
     run(service, c.SetGoal(*goal_ahead(service)))
     wait_for(lambda: any(cmd.v > 0 for cmd in commands(service)))
     ticks_before = service.stats().ticks
-    n = len(commands(service))
-    run(service, c.EStop())
+    # one tick per command since the start (no pause here): the e-stop's answer says how
+    # many ran before it was applied, so a tick in progress when it was sent is not counted
+    n = run(service, c.EStop())["tick"]
+    assert n >= ticks_before
     # the very next command after the e-stop is zero, and so is every later one
     wait_for(lambda: len(commands(service)) > n + 5)
+    assert any(cmd.v > 0 for cmd in commands(service)[:n])
     assert all(cmd == VelocityCommand.stop() for cmd in commands(service)[n:])
     assert service.stats().ticks > ticks_before  # the stack keeps perceiving while stopped
     wait_for(lambda: service.latest.data["status"] == "estop")
