@@ -22,7 +22,8 @@ def test_config_says_a_token_is_needed_and_gives_the_limits(
     assert body["token_required"] is True
     assert body["selectors"] == service_of(client).factory.selectors()
     assert "social" in body["selectors"]
-    assert body["viser_port"] is None  # no 3D view in this app
+    viewer = getattr(client.app.state, "viewer", None)  # type: ignore[attr-defined]
+    assert body["viser_port"] == (viewer.port if viewer is not None else None)
     assert body["deadman"] == settings.DEADMAN_TIMEOUT
     assert (body["max_speed"], body["max_yaw_rate"]) == (
         settings.MANUAL_MAX_SPEED,
@@ -30,12 +31,15 @@ def test_config_says_a_token_is_needed_and_gives_the_limits(
     )
 
 
-def test_config_without_a_token_says_none_is_needed(
+def test_config_without_a_token_or_a_3d_view(
     make_settings: Callable[..., Settings], nav_factory: Any
 ) -> None:
-    app = create_app(make_settings(OPERATOR_TOKEN=None), factory=nav_factory, web_dir=None)
+    settings = make_settings(OPERATOR_TOKEN=None, VISER_ENABLED=False)
+    app = create_app(settings, factory=nav_factory, web_dir=None)
     with TestClient(app, client=LOOPBACK) as c:
-        assert c.get("/api/console/config").json()["token_required"] is False
+        body = c.get("/api/console/config").json()
+        assert body["token_required"] is False
+        assert body["viser_port"] is None
         # and a loopback client may write: the session says so, as 'local'
         r = c.get("/api/console/session")
         assert r.status_code == 200, r.text
