@@ -64,6 +64,8 @@ class ClientControls:
             self.estop.on_click(lambda _e: self.send(c.EStop(who=WHO), "e-stop"))
         self.message = gui.add_markdown(self._default_message(), order=50)
         self._candidates = -1
+        self.closed = False
+        """set when the browser left: its handles take no more updates"""
 
     def _default_message(self) -> str:
         if self.allowed:
@@ -82,14 +84,15 @@ class ClientControls:
 
     def show_candidates(self, count: int) -> None:
         """Show one path button per candidate (called by the view when the count changes)."""
-        if count == self._candidates:
+        if count == self._candidates or self.closed:
             return
         self._candidates = count
         for k, button in enumerate(self.path_buttons):
             button.visible = k < count
 
     def say(self, text: str) -> None:
-        self.message.content = text
+        if not self.closed:
+            self.message.content = text
 
     def send(self, command: c.Command, what: str) -> Any:
         """Submit a command, wait for the nav thread's answer and show it; None if refused."""

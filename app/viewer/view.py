@@ -145,6 +145,10 @@ class ViserView:
         if self._thread is not None:
             self._thread.join(5.0)
             self._thread = None
+        with self._controls_lock:
+            for controls in self.controls.values():
+                controls.closed = True
+            self.controls.clear()
         if self.server is not None:
             self.server.stop()
             self.server = None
@@ -172,7 +176,9 @@ class ViserView:
 
     def _disconnect(self, client: Any) -> None:
         with self._controls_lock:
-            self.controls.pop(client.client_id, None)
+            controls = self.controls.pop(client.client_id, None)
+        if controls is not None:
+            controls.closed = True
 
     def handle_click(self, event: Any) -> Any:
         """A click in the scene: its ray meets the floor there, which becomes the goal."""
