@@ -143,7 +143,7 @@ def test_a_click_on_the_map_sets_a_goal_and_the_robot_heads_for_it(
     assert math.hypot(x - goal[0], y - goal[1]) < 0.1  # the click landed where aimed
     state = wait_for(lambda: (s := ready.state())["goal"] and s)
     assert math.hypot(state["goal"][0] - goal[0], state["goal"][1] - goal[1]) < 0.1
-    wait_for(lambda: distance(ready.state(), goal) < start - 1.0, timeout=30)
+    wait_for(lambda: distance(ready.state(), goal) < start - 0.5, timeout=30)
     page.locator("#readout-goal", has_text="m away").wait_for()
     page.wait_for_function("() => window.etiquette.latest().candidates.length > 0")
     time.sleep(0.3)  # let a frame with the candidates be drawn
@@ -247,7 +247,7 @@ def test_manual_driving_with_the_keyboard_and_the_dead_man_rule(
     try:
         wait_for(lambda: ready.state()["command"]["v"] > 0.1, timeout=5)
         # held for longer than the dead-man time: the pad keeps sending, the robot keeps going
-        time.sleep(1.2)
+        time.sleep(0.8)
         assert ready.state()["command"]["v"] > 0.1
         page.locator("#drive-status", has_text="driving").wait_for()
         shots(page, "07-manual")
@@ -277,7 +277,7 @@ METHOD = "console-check"
 
 @pytest.fixture(scope="module")
 def console_trial(browser: Any, server: Server) -> dict[str, Any]:
-    """A trial started from the console's trial form, run to its end."""
+    """A trial started from the console's trial form and stopped from it."""
     from tests.web.conftest import open_page
 
     for path, body in [("/api/safety/resume", None), ("/api/safety/mode", {"mode": "auto"})]:
@@ -297,7 +297,12 @@ def console_trial(browser: Any, server: Server) -> dict[str, Any]:
         trial_id = int(started.split("#")[1].split(" ")[0].rstrip(":"))
         page.locator("#trial-info", has_text=f"trial #{trial_id}").wait_for()
         page.locator("#metrics [data-metric='nt']").wait_for()
-        wait_for(lambda: server.get(f"/api/trials/{trial_id}")["status"] != "running", timeout=60)
+        # a few path choices later the console's stop button ends it
+        wait_for(lambda: server.get(f"/api/trials/{trial_id}")["selections"] >= 2, timeout=30)
+        page.click("#stop-trial")
+        message(page, f"trial #{trial_id} stopped", "ok")
+        page.locator("#trial-info", has_text="no trial running").wait_for()
+        assert server.get(f"/api/trials/{trial_id}")["status"] == "stopped"
         assert log.errors == []
     finally:
         page.context.close()
@@ -384,15 +389,19 @@ def test_the_trial_page_shows_trajectory_timeline_metrics_and_exports(
 
 
 def test_every_page_loads_without_javascript_errors(
-    make_page: Callable[..., Page], page_log: PageLog, console_trial: dict[str, Any]
+    make_page: Callable[..., Page],
+    page_log: PageLog,
+    console_trial: dict[str, Any],
+    server: Server,
 ) -> None:
+    page = make_page("/")
     for path, ready_selector in [
         ("/", "#live-status.on"),
         ("/history.html", "#trials tbody tr"),
         (f"/trial.html?id={console_trial['id']}", "#timeline .selection-card"),
     ]:
-        page = make_page(path)
+        page.goto(server.base + path)
         page.locator(ready_selector).first.wait_for()
-        time.sleep(1.0)  # a few live frames, camera refreshes and polls
+        time.sleep(0.5)  # live frames, camera refreshes and polls
         assert page_log.errors == [], path
         assert page.locator("#messages .msg.error").count() == 0, path

@@ -94,13 +94,20 @@ async function loadMap(scenario) {
   }
 }
 
+const MIN_DRAW_INTERVAL = 66; // [ms] at most ~15 redraws a second, however fast the ticks come
+let lastDraw = 0;
+
 function queueDraw() {
   if (drawQueued) return;
   drawQueued = true;
-  requestAnimationFrame(() => {
-    drawQueued = false;
-    draw();
-  });
+  const wait = Math.max(0, lastDraw + MIN_DRAW_INTERVAL - performance.now());
+  setTimeout(() => {
+    requestAnimationFrame(() => {
+      drawQueued = false;
+      lastDraw = performance.now();
+      draw();
+    });
+  }, wait);
 }
 
 view.onResize = queueDraw;
@@ -172,7 +179,7 @@ function updatePanels(s) {
       box.append(
         el("div", { class: "choice" },
           el("strong", { text: `Path ${sel.label}` }),
-          ` chosen by ${sel.selector} (${sel.source}) in ${fmt(sel.latency, 2)} s`),
+          ` chosen by ${sel.selector}${sel.source !== sel.selector ? ` (${sel.source})` : ""} in ${fmt(sel.latency, 2)} s`),
       );
       if (sel.rationale) box.append(el("p", { class: "reason", text: sel.rationale }));
       if (sel.fallback_reason) box.append(el("p", { class: "warn-text", text: `fallback: ${sel.fallback_reason}` }));
@@ -311,7 +318,7 @@ $("stop-trial").addEventListener("click", async () => {
   await act(
     "stop trial",
     () => api(`/api/trials/${id}/stop`, { method: "POST", what: `stop trial #${id}` }),
-    (t) => `trial #${t.id} stopped (${t.status})`,
+    (t) => `trial #${t.id} stopped: NT ${fmt(t.nt, 1)} s, ${t.outcome || t.status}`,
   );
 });
 

@@ -109,19 +109,20 @@ function applyWriteState() {
 }
 
 async function checkSession() {
-  const token = getToken();
   session.canWrite = false;
   session.operator = null;
-  if (token) {
+  if (getToken()) {
     try {
       const me = await api("/api/console/session", { what: "sign-in" });
       session.operator = me.operator;
       session.canWrite = Boolean(me.write);
     } catch (err) {
+      // a refused stored token is dropped (the server's token changed, or it has none)
       if (err instanceof ApiError && (err.status === 401 || err.status === 403)) setToken(null);
       report(err);
     }
-  } else if (session.config && !session.config.token_required) {
+  }
+  if (!getToken() && session.config && !session.config.token_required) {
     try {
       const me = await api("/api/console/session", { what: "session", token: null });
       session.operator = me.operator;
