@@ -405,3 +405,14 @@ def test_every_page_loads_without_javascript_errors(
         time.sleep(0.5)  # live frames, camera refreshes and polls
         assert page_log.errors == [], path
         assert page.locator("#messages .msg.error").count() == 0, path
+
+
+def test_an_unknown_trial_page_says_so_in_words(
+    make_page: Callable[..., Page], page_log: PageLog
+) -> None:
+    page_log.allow("/api/trials/999999")
+    page = make_page("/trial.html?id=999999")
+    text = message(page, "trial 999999 not found", "error").inner_text()
+    assert "not found (404)" in text
+    page = make_page("/trial.html")
+    message(page, "no trial id in the address", "error")
