@@ -115,18 +115,26 @@ def test_read_only_until_signed_in_with_the_operator_token(
 def test_the_live_view_updates(make_page: Callable[..., Page], ready: Server) -> None:
     page = live_page(make_page)
     tick = page.locator("#readout-tick")
-    first = tick.inner_text()
-    seq = page.evaluate("() => window.etiquette.latest().seq")
+    robot = page.locator("#readout-robot")
+    first_tick, first_robot = tick.inner_text(), robot.inner_text()
     canvas = page.evaluate("() => document.getElementById('map').toDataURL()")
+    navigating_to(ready, far_free_goal(ready))  # the robot drives: its footprint moves
+    seq = page.evaluate("() => window.etiquette.latest().seq")
     page.wait_for_function("(s) => window.etiquette.latest().seq > s + 5", arg=seq)
-    wait_for(lambda: tick.inner_text() != first, timeout=10)
-    # the people walk: the drawing changes
+    wait_for(lambda: tick.inner_text() != first_tick, timeout=10)
+    wait_for(lambda: robot.inner_text() != first_robot, timeout=20)
+    # the readout is the stream's robot pose, and the drawing changes with it
+    text, x, y = page.evaluate(
+        "() => { const e = document.getElementById('readout-robot');"
+        " return [e.textContent, Number(e.dataset.x), Number(e.dataset.y)]; }"
+    )
+    assert text.startswith(f"robot x {x:.2f} m, y {y:.2f} m")
+    assert moved({"x": x, "y": y}, ready.state()["robot"]) < 1.5  # at most a moment behind
     wait_for(
         lambda: page.evaluate("() => document.getElementById('map').toDataURL()") != canvas,
         timeout=10,
     )
-    assert page.locator("#readout-robot").inner_text().startswith("robot x")
-    assert page.locator("#state-badge").inner_text() != "–"
+    assert page.locator("#state-badge").inner_text() in ("navigating", "recovering")
     # the camera image arrives through the token-carrying fetch
     page.wait_for_function("() => document.getElementById('camera').naturalWidth > 0")
 
