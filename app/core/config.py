@@ -45,7 +45,7 @@ class Settings(BaseSettings):
     """port of the 3D view (viser, on HOST); 0 = any free port; a busy one moves up"""
     VISER_ENABLED: bool = True
     """start the 3D view with the server"""
-    VISER_RATE: float = Field(default=10.0, ge=1.0, le=60.0)
+    VISER_RATE: float = Field(default=10.0, ge=5.0, le=60.0)
     """most 3D scene updates per second [Hz, wall time]"""
 
     DATA_DIR: Path = Path("data")

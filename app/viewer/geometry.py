@@ -70,6 +70,9 @@ def downsize(layer: npt.ArrayLike, max_side: int) -> FloatArray:
 def colorize(layer: npt.ArrayLike, *, alpha: int = 210) -> UInt8Array:
     """(H, W) costs in [0, 1] -> (H, W, 4) RGBA: inferno colours, free cells transparent.
 
+    Opacity grows with the cost (``alpha`` * sqrt(cost)): inferno's low end is near black,
+    which on a light floor would read as an obstacle.
+
     Rows stay in the costmap's order (row 0 at the smallest y), which is how viser lays an
     image on its local x-y plane.
     """
@@ -79,7 +82,7 @@ def colorize(layer: npt.ArrayLike, *, alpha: int = 210) -> UInt8Array:
     bgr = cv2.applyColorMap(grey, cv2.COLORMAP_INFERNO)
     rgba = np.empty((*a.shape, 4), dtype=np.uint8)
     rgba[..., :3] = bgr[..., ::-1]
-    rgba[..., 3] = np.where(a > 1e-3, alpha, 0).astype(np.uint8)
+    rgba[..., 3] = np.where(a > 1e-3, np.round(alpha * np.sqrt(a)), 0).astype(np.uint8)
     return rgba
 
 

@@ -97,6 +97,7 @@ class ViserView:
         self._costmap_seen: Any = None
         """the Costmap object last looked at (held, so its identity means "unchanged")"""
         self._costmap_key: Any = None
+        self._costmap_image: Any = None
         """layer, extent and downsized cells of the image last sent"""
         self._image_version = 0
         self._image_at = -np.inf
@@ -106,8 +107,8 @@ class ViserView:
         self._robot: Any = None
         self._goal: Any = None
         self._person_handles: dict[int, Any] = {}
-        self._has_arrows = False
-        self._has_predictions = False
+        self._segment_handles: dict[str, Any] = {}
+        """the velocity arrows and the predicted samples, by node name"""
 
     # ------------------------------------------------------------------ lifecycle
     @property
@@ -219,6 +220,7 @@ class ViserView:
                 # Nobody looks: skip the work; the next browser gets the persistent scene
                 # and, within one period, the fresh state.
                 continue
+            started = time.monotonic()  # the period runs from start to start
             try:
                 self.update(snap)
                 failed = ""
@@ -226,7 +228,7 @@ class ViserView:
                 if repr(exc) != failed:  # once per distinct error, not at the update rate
                     log.exception("3D view update failed")
                 failed = repr(exc)
-            seen, last = snap.seq, time.monotonic()
+            seen, last = snap.seq, started
 
     def update(self, snap: Snapshot) -> None:
         """Redraw from one snapshot, as one atomic batch."""
@@ -374,18 +376,18 @@ class ViserView:
             for p in people
             if np.hypot(p["v"][0], p["v"][1]) > 0.05
         ]
-        if arrows:
-            scene.add_arrows(
+        self._show_segments(
+            "/velocities",
+            np.asarray(arrows, dtype=np.float32).reshape(-1, 2, 3),
+            lambda seg: scene.add_arrows(
                 "/velocities",
-                np.asarray(arrows, dtype=np.float32),
+                seg,
                 (230, 60, 60),
                 shaft_radius=0.025,
                 head_radius=0.07,
                 head_length=0.15,
-            )
-        elif self._has_arrows:
-            scene.remove_by_name("/velocities")
-        self._has_arrows = bool(arrows)
+            ),
+        )
 
     def _draw_predictions(self, result: Any) -> None:
         pred = getattr(result, "predictions", None)
@@ -395,11 +397,25 @@ class ViserView:
             else np.zeros((0, 2, 3), np.float32)
         )
         scene = self.server.scene
-        if len(seg):
-            scene.add_line_segments("/predictions", seg, PREDICTION, thickness=0.015)
-        elif self._has_predictions:
-            scene.remove_by_name("/predictions")
-        self._has_predictions = bool(len(seg))
+        self._show_segments(
+            "/predictions",
+            seg,
+            lambda seg: scene.add_line_segments("/predictions", seg, PREDICTION, thickness=0.015),
+        )
+
+    def _show_segments(self, name: str, seg: np.ndarray, make: Any) -> None:
+        """Show (N, 2, 3) segments on the node ``name``: made once, then only its points
+        change (making a viser handle costs far more than assigning its points)."""
+        handle = self._segment_handles.get(name)
+        if not len(seg):
+            if handle is not None and handle.visible:
+                handle.visible = False
+            return
+        if handle is None:
+            self._segment_handles[name] = make(seg)
+            return
+        handle.points = seg
+        handle.visible = True
 
     def _draw_candidates(self, data: dict[str, Any]) -> None:
         cands = data.get("candidates") or []
@@ -477,16 +493,25 @@ class ViserView:
         if key == self._costmap_key:
             return  # rebuilt but the same picture (a still scene, a paused robot)
         x0, x1, y0, y1 = costmap.extent
-        self.server.scene.add_image(
-            "/costmap",
-            g.colorize(small),
-            render_width=x1 - x0,
-            render_height=y1 - y0,
-            format="png",
-            position=((x0 + x1) / 2.0, (y0 + y1) / 2.0, 0.005),
-            cast_shadow=False,
-            receive_shadow=False,
-        )
+        rgba, size = g.colorize(small), (x1 - x0, y1 - y0)
+        centre = ((x0 + x1) / 2.0, (y0 + y1) / 2.0, 0.005)
+        handle = self._costmap_image
+        if handle is not None and (handle.render_width, handle.render_height) == size:
+            # the rolling window moved: new cells and position on the same node (a new node
+            # would blank the ground until the browser has decoded its texture)
+            handle.image = rgba
+            handle.position = centre
+        else:
+            self._costmap_image = self.server.scene.add_image(
+                "/costmap",
+                rgba,
+                render_width=size[0],
+                render_height=size[1],
+                format="png",
+                position=centre,
+                cast_shadow=False,
+                receive_shadow=False,
+            )
         self._costmap_at, self._costmap_key = now, key
         self.costmap_updates += 1
 

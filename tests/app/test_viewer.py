@@ -555,7 +555,7 @@ def test_colorize_leaves_free_cells_transparent_and_follows_the_cost() -> None:
     layer = np.array([[0.0, 0.5, 1.0]])
     rgba = g.colorize(layer)
     assert rgba.shape == (1, 3, 4) and rgba.dtype == np.uint8
-    assert rgba[0, 0, 3] == 0 and rgba[0, 1, 3] > 0 and rgba[0, 2, 3] > 0
+    assert rgba[0, 0, 3] == 0 and 0 < rgba[0, 1, 3] < rgba[0, 2, 3]
     brightness = rgba[0, :, :3].astype(int).sum(axis=1)
     assert brightness[2] > brightness[1] > brightness[0]
 
