@@ -67,6 +67,34 @@ def downsize(layer: npt.ArrayLike, max_side: int) -> FloatArray:
     return padded.reshape(hp // k, k, wp // k, k).max(axis=(1, 3)).astype(np.float64)
 
 
+def paste_max(
+    layer: npt.ArrayLike,
+    origin: Sequence[float],
+    resolution: float,
+    canvas_origin: Sequence[float],
+    canvas_cell: float,
+    canvas_shape: tuple[int, int],
+) -> FloatArray:
+    """A costmap layer laid onto a fixed grid (the canvas): each canvas cell holds the
+    maximum of the layer cells whose centres fall in it (0 where none does).
+
+    layer: (H, W) costs, row 0 at the smallest y; origin: map (x, y) of its cell (0, 0)'s
+    outer corner [m]; the canvas likewise, with ``canvas_shape`` (rows, cols) of
+    ``canvas_cell`` [m]. Used so that a rolling costmap window is drawn on a still image.
+    """
+    a = np.asarray(layer, dtype=np.float64)
+    h, w = canvas_shape
+    rows, cols = np.indices(a.shape)
+    x = origin[0] + (cols + 0.5) * resolution
+    y = origin[1] + (rows + 0.5) * resolution
+    c = np.floor((x - canvas_origin[0]) / canvas_cell).astype(np.int64)
+    r = np.floor((y - canvas_origin[1]) / canvas_cell).astype(np.int64)
+    keep = (r >= 0) & (r < h) & (c >= 0) & (c < w) & (a > 0.0)
+    out = np.zeros((h, w), dtype=np.float64)
+    np.maximum.at(out, (r[keep], c[keep]), a[keep])
+    return out
+
+
 def colorize(layer: npt.ArrayLike, *, alpha: int = 210) -> UInt8Array:
     """(H, W) costs in [0, 1] -> (H, W, 4) RGBA: inferno colours, free cells transparent.
 

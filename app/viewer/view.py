@@ -14,6 +14,7 @@ shown in that browser's panel. viser callbacks never touch the stack.
 from __future__ import annotations
 
 import logging
+import math
 import threading
 import time
 from concurrent.futures import Future
@@ -98,6 +99,8 @@ class ViserView:
         """the Costmap object last looked at (held, so its identity means "unchanged")"""
         self._costmap_key: Any = None
         self._costmap_image: Any = None
+        self._bounds: tuple[float, float, float, float] | None = None
+        """(x0, x1, y0, y1) of the drawn map [m]; the costmap image covers them"""
         """layer, extent and downsized cells of the image last sent"""
         self._image_version = 0
         self._image_at = -np.inf
@@ -334,6 +337,7 @@ class ViserView:
         )
         self._map_handles = handles
         self._map_scenario = scenario
+        self._bounds = (float(x0), float(x1), float(y0), float(y1))
         self._costmap_dirty = True
         log.info("3D view: drew the map of %s", scenario)
 
@@ -487,19 +491,29 @@ class ViserView:
         layer = costmap.layers.get(self.layer)
         if layer is None:
             layer = costmap.cost
-        small = g.downsize(layer, self.options.costmap_max_side)
-        key = (self.layer, costmap.extent, small.shape, small.tobytes())
+        if self._bounds is not None:
+            # A still image over the whole map: the rolling window's cells are laid onto it,
+            # so a browser that shows an older picture shows it in the right place.
+            bx0, bx1, by0, by1 = self._bounds
+            cell = max(
+                costmap.resolution, max(bx1 - bx0, by1 - by0) / self.options.costmap_max_side
+            )
+            shape = (math.ceil((by1 - by0) / cell - 1e-9), math.ceil((bx1 - bx0) / cell - 1e-9))
+            small = g.paste_max(layer, costmap.origin, costmap.resolution, (bx0, by0), cell, shape)
+            x0, y0, size = bx0, by0, (shape[1] * cell, shape[0] * cell)
+        else:  # no map: the window itself, wherever it is
+            small = g.downsize(layer, self.options.costmap_max_side)
+            x0, x1, y0, y1 = costmap.extent
+            size = (x1 - x0, y1 - y0)
+        key = (self.layer, x0, y0, size, small.shape, small.tobytes())
         self._costmap_seen, self._costmap_dirty = costmap, False
         if key == self._costmap_key:
             return  # rebuilt but the same picture (a still scene, a paused robot)
-        x0, x1, y0, y1 = costmap.extent
-        rgba, size = g.colorize(small), (x1 - x0, y1 - y0)
-        centre = ((x0 + x1) / 2.0, (y0 + y1) / 2.0, 0.005)
+        rgba = g.colorize(small)
+        centre = (x0 + size[0] / 2.0, y0 + size[1] / 2.0, 0.005)
         handle = self._costmap_image
         if handle is not None and (handle.render_width, handle.render_height) == size:
-            # the rolling window moved: new cells and position on the same node (a new node
-            # would blank the ground until the browser has decoded its texture)
-            handle.image = rgba
+            handle.image = rgba  # new cells on the same node: no blank ground while it loads
             handle.position = centre
         else:
             self._costmap_image = self.server.scene.add_image(

@@ -71,6 +71,8 @@ class ViserBrowser:
         """scene node name -> message type that created it"""
         self.positions: Counter[str] = Counter()
         """SetPositionMessage count per node"""
+        self.updated: Counter[str] = Counter()
+        """SceneNodeUpdateMessage count per node (new data on an existing node)"""
         self.gui: dict[str, dict[str, Any]] = {}
         """uuid -> type, label, value, visible, disabled, _markdown, ..."""
         self.closed = threading.Event()
@@ -129,6 +131,8 @@ class ViserBrowser:
                     }
                 elif kind == "SetPositionMessage":
                     self.positions[name] += 1
+                elif kind == "SceneNodeUpdateMessage":
+                    self.updated[name] += 1
                 elif name is not None and "props" in m:
                     self.nodes[name] = kind
                 if kind == "GuiUpdateMessage":
@@ -296,13 +300,14 @@ def test_the_view_starts_with_the_app_and_sends_the_scene(running: Running) -> N
         _, layer = browser.widget("Costmap layer")
         assert layer["type"] == "GuiDropdownMessage" and layer["value"] == "fused"
         assert {"fused", "obstacles", "predictions"} <= set(layer["options"])
-        images, drawn = browser.counts["ImageMessage"], view.costmap_updates
+        images = browser.counts["ImageMessage"] + browser.updated["/costmap"]
+        drawn = view.costmap_updates
         uuid, _ = browser.widget("Costmap layer")
         try:
             browser.send(vm.GuiUpdateMessage(uuid, {"value": "obstacles"}))
             wait_for(lambda: view.layer == "obstacles")
             wait_for(lambda: view.costmap_updates > drawn)
-            wait_for(lambda: browser.counts["ImageMessage"] > images)
+            wait_for(lambda: browser.counts["ImageMessage"] + browser.updated["/costmap"] > images)
         finally:
             browser.send(vm.GuiUpdateMessage(uuid, {"value": "fused"}))
             wait_for(lambda: view.layer == "fused")
@@ -549,6 +554,32 @@ def test_downsizing_keeps_the_size_bound_and_every_lethal_cell(
     assert max(small.shape) <= max_side
     assert small.max() == layer.max()
     assert small.sum() <= layer.sum()
+
+
+@given(
+    st.integers(1, 40),
+    st.integers(1, 40),
+    st.floats(-6.0, 6.0),
+    st.floats(-6.0, 6.0),
+    st.sampled_from([0.1, 0.2, 0.25]),
+    st.integers(0, 2**31),
+)
+def test_a_window_pasted_on_the_canvas_keeps_each_cell_where_it_is(
+    h: int, w: int, ox: float, oy: float, cell: float, seed: int
+) -> None:
+    rng = np.random.default_rng(seed)
+    layer = np.where(rng.random((h, w)) > 0.9, rng.random((h, w)), 0.0)
+    resolution, canvas_origin, shape = 0.1, (-2.0, -1.5), (30, 50)
+    canvas = g.paste_max(layer, (ox, oy), resolution, canvas_origin, cell, shape)
+    assert canvas.shape == shape
+    rows, cols = np.nonzero(layer)
+    xs, ys = ox + (cols + 0.5) * resolution, oy + (rows + 0.5) * resolution
+    c = np.floor((xs - canvas_origin[0]) / cell).astype(int)
+    r = np.floor((ys - canvas_origin[1]) / cell).astype(int)
+    inside = (r >= 0) & (r < shape[0]) & (c >= 0) & (c < shape[1])
+    for i, j, v in zip(r[inside], c[inside], layer[rows, cols][inside], strict=True):
+        assert canvas[i, j] >= v  # every cell lands in the canvas cell holding its centre
+    assert canvas.sum() <= layer[rows, cols][inside].sum() + 1e-9  # and nowhere else
 
 
 def test_colorize_leaves_free_cells_transparent_and_follows_the_cost() -> None:
