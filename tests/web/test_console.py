@@ -24,6 +24,7 @@ Page = Any
 def live_page(make_page: Callable[..., Page], *, signed_in: bool = True) -> Page:
     page = make_page("/", signed_in=signed_in)
     page.locator("#live-status.on").wait_for()
+    page.locator("#trial-form[data-ready]").wait_for(state="attached")  # start-up done
     page.wait_for_function("() => window.etiquette.latest() && window.etiquette.view.map")
     want = "signed in as" if signed_in else "read-only"
     page.locator("#session-status", has_text=want).wait_for()
@@ -295,7 +296,7 @@ def console_trial(browser: Any, server: Server) -> dict[str, Any]:
     try:
         page.goto(server.base + "/")
         page.locator("#session-status", has_text="signed in").wait_for()
-        page.locator("#scenario option[value='queuing']").wait_for(state="attached")
+        page.locator("#trial-form[data-ready]").wait_for(state="attached")
         page.select_option("#scenario", "queuing")
         page.select_option("#selector", "shortest")
         page.fill("#method", METHOD)
@@ -310,7 +311,12 @@ def console_trial(browser: Any, server: Server) -> dict[str, Any]:
         page.click("#stop-trial")
         message(page, f"trial #{trial_id} stopped", "ok")
         page.locator("#trial-info", has_text="no trial running").wait_for()
-        assert server.get(f"/api/trials/{trial_id}")["status"] == "stopped"
+        final = server.get(f"/api/trials/{trial_id}")
+        assert final["status"] == "stopped"
+        # the panel then shows the stored final metrics
+        page.locator("#trial-info", has_text="final metrics").wait_for()
+        nt = page.locator("#metrics [data-metric='nt']").inner_text()
+        assert nt == f"{final['nt']:.1f} s"
         assert log.errors == []
     finally:
         page.context.close()

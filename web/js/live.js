@@ -15,6 +15,7 @@ let mapLoading = null;
 let drawQueued = false;
 let clickMark = null; // {xy, ok, until}
 let lastTrial = null;
+let finalShown = null; // the trial whose final metrics are shown
 
 // ------------------------------------------------------------------ live stream
 
@@ -224,18 +225,29 @@ function updatePanels(s) {
   const metrics = $("metrics");
   if (s.trial) {
     lastTrial = s.trial.id;
+    finalShown = null;
     info.replaceChildren(
       el("span", { text: `trial #${s.trial.id} (${s.trial.method}) running, t ${fmt(s.trial.t, 1)} s · ` }),
       el("a", { href: `trial.html?id=${s.trial.id}`, text: "details" }),
     );
     info.className = "";
     metrics.replaceChildren(metricsList(s.trial.metrics));
-  } else if (lastTrial) {
+  } else if (lastTrial && finalShown !== lastTrial) {
+    finalShown = lastTrial;
+    const id = lastTrial;
     info.replaceChildren(
       el("span", { text: `no trial running · last: ` }),
-      el("a", { href: `trial.html?id=${lastTrial}`, text: `trial #${lastTrial}` }),
+      el("a", { href: `trial.html?id=${id}`, text: `trial #${id}` }),
     );
     info.className = "muted";
+    // the stored record has the final metrics (computed from the whole log)
+    api(`/api/trials/${id}`, { what: `trial #${id}` })
+      .then((t) => {
+        if (finalShown !== id) return;
+        info.append(el("span", { text: ` · ${t.status}${t.outcome ? ` (${t.outcome})` : ""}, final metrics:` }));
+        metrics.replaceChildren(metricsList(t));
+      })
+      .catch((err) => report(err));
   }
   pad.showMode(s.mode, s.manual_clients);
 }
@@ -382,8 +394,6 @@ async function start() {
   const cfg = session.config;
   if (cfg) {
     pad.configure(cfg);
-    const sel = $("selector");
-    sel.replaceChildren(...cfg.selectors.map((n) => el("option", { value: n, text: n })));
     if (cfg.viser_port) {
       const link = $("viser-link");
       link.href = `${location.protocol}//${location.hostname}:${cfg.viser_port}/`;
@@ -392,24 +402,29 @@ async function start() {
       $("viser-none").hidden = false;
     }
   }
-  try {
-    const scenarios = await api("/api/scenarios", { what: "scenarios" });
-    $("scenario").replaceChildren(
-      ...scenarios.map((s) => el("option", { value: s.name, text: s.name, title: s.description })),
-    );
-  } catch (err) {
-    report(err);
-  }
-  try {
-    // the first state: pick the loaded scenario and selector in the trial form
-    const s = await api("/api/state", { what: "state" });
-    latest = latest || s;
-    if (s.scenario) $("scenario").value = s.scenario;
-    if (s.selector) $("selector").value = s.selector;
+  // the trial form is filled in one step (options and the loaded scenario and selector),
+  // so that nothing overwrites what the operator picks afterwards
+  const [scenarios, state] = await Promise.all([
+    api("/api/scenarios", { what: "scenarios" }).catch((err) => {
+      report(err);
+      return [];
+    }),
+    api("/api/state", { what: "state" }).catch((err) => {
+      report(err);
+      return null;
+    }),
+  ]);
+  $("scenario").replaceChildren(
+    ...scenarios.map((sc) => el("option", { value: sc.name, text: sc.name, title: sc.description })),
+  );
+  $("selector").replaceChildren(...(cfg ? cfg.selectors : []).map((n) => el("option", { value: n, text: n })));
+  if (state) {
+    latest = latest || state;
+    if (state.scenario) $("scenario").value = state.scenario;
+    if (state.selector) $("selector").value = state.selector;
     queueDraw();
-  } catch (err) {
-    report(err);
   }
+  $("trial-form").dataset.ready = "";
   session.listeners.push(() => {
     pad.onSession(session);
     if (socket && socket.readyState !== WebSocket.OPEN) connectLive();
