@@ -4,6 +4,7 @@ The read-only part (status, the selector's answer, the camera image with the dra
 candidates, the costmap layer toggle) is shared by every browser (``server.gui``). The
 controls (sign-in, path buttons, release, pause, resume, e-stop, the message line) are
 built per browser (``client.gui``): each one signs in on its own, as with the console.
+They sit right under the status line, so that the e-stop never needs scrolling.
 Callbacks only hand commands to the nav service (``submit``) and show its answer.
 """
 
@@ -42,7 +43,7 @@ class ClientControls:
         self._timeout = timeout
         self.allowed = token is None
         gui = client.gui
-        self.folder = gui.add_folder("Controls", order=40)
+        self.folder = gui.add_folder("Controls", order=6)
         with self.folder:
             if token is not None:
                 self.token_input = gui.add_text("Operator token", initial_value="")
@@ -62,7 +63,7 @@ class ClientControls:
             self.resume.on_click(lambda _e: self.send(c.Resume(who=WHO), "resume"))
             self.estop = gui.add_button("E-STOP", color="red", disabled=not self.allowed)
             self.estop.on_click(lambda _e: self.send(c.EStop(who=WHO), "e-stop"))
-        self.message = gui.add_markdown(self._default_message(), order=50)
+        self.message = gui.add_markdown(self._default_message(), order=5)
         self._candidates = -1
         self.closed = False
         """set when the browser left: its handles take no more updates"""
