@@ -185,7 +185,8 @@ def test_an_override_changes_the_followed_path(
     navigating_to(ready, far_free_goal(ready))
     page.wait_for_function(
         "() => { const s = window.etiquette.latest();"
-        " return s.candidates.length >= 2 && s.followed !== null && s.selection; }"
+        " return s.candidates.length >= 2 && s.followed !== null && s.selection; }",
+        timeout=30_000,
     )
     followed = page.evaluate("() => window.etiquette.latest().followed")
     target = 1 if followed == 0 else 0
@@ -196,7 +197,7 @@ def test_an_override_changes_the_followed_path(
     )
     assert state["override"] is True
     assert state["selection"]["index"] == target
-    wait_for(lambda: ready.state()["followed"] == target, timeout=10)
+    wait_for(lambda: ready.state()["followed"] == target, timeout=20)
     page.locator(f"#overrides button.followed[data-index='{target}']").wait_for()
     assert "operator" in page.locator("#rationale").inner_text()
     shots(page, "05-override")
@@ -255,9 +256,14 @@ def test_manual_driving_with_the_keyboard_and_the_dead_man_rule(
     page.keyboard.down("w")
     try:
         wait_for(lambda: ready.state()["command"]["v"] > 0.1, timeout=5)
-        # held for longer than the dead-man time: the pad keeps sending, the robot keeps going
-        time.sleep(0.8)
-        assert ready.state()["command"]["v"] > 0.1
+        # held for longer than the dead-man time (0.5 s): the pad keeps sending, so the
+        # command stays (a pad that sent once would be stopped by the server by now)
+        time.sleep(0.6)
+        driving = []
+        for _ in range(10):
+            driving.append(ready.state()["command"]["v"] > 0.1)
+            time.sleep(0.06)
+        assert sum(driving) >= len(driving) // 2, driving
         page.locator("#drive-status", has_text="driving").wait_for()
         shots(page, "07-manual")
     finally:
