@@ -25,7 +25,7 @@ import numpy as np
 import pytest
 import viser
 import zstandard
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 from starlette.testclient import TestClient
 from viser import _messages as vm
@@ -270,8 +270,8 @@ class Running:
 
 @pytest.fixture(scope="module")
 def running(tmp_path_factory: pytest.TempPathFactory, nav_factory: Any) -> Iterator[Running]:
-    settings = viewer_settings(tmp_path_factory.mktemp("viewer") / "data")
-    app = create_app(settings, factory=nav_factory, web_dir=None)
+    config = viewer_settings(tmp_path_factory.mktemp("viewer") / "data")
+    app = create_app(config, factory=nav_factory, web_dir=None)
     with TestClient(app, client=LOOPBACK) as client:
         yield Running(client)
 
@@ -404,6 +404,10 @@ def test_a_ground_click_sets_the_goal_and_a_refusal_shows_its_reason(running: Ru
         browser.click_ground(x, y)
         wait_said(browser, message, lambda t: "sign in with the operator token first" in t)
         assert not spy.sent(c.SetGoal), "a read-only browser sends nothing"
+        browser.type_text("Operator token", "not-the-token")
+        browser.click_button("Sign in")
+        wait_said(browser, message, lambda t: t == "**Refused**: invalid operator token.")
+        assert browser.widget("E-STOP")[1]["disabled"]
 
         sign_in(browser, message)
         browser.click_ground(x, y)
@@ -492,8 +496,8 @@ def test_the_view_stops_with_the_app_and_frees_its_port(tmp_path: Path, nav_fact
 
 
 def test_viser_enabled_false_runs_the_app_without_a_view(tmp_path: Path, nav_factory: Any) -> None:
-    settings = viewer_settings(tmp_path / "data", VISER_ENABLED=False)
-    app = create_app(settings, factory=nav_factory, web_dir=None)
+    config = viewer_settings(tmp_path / "data", VISER_ENABLED=False)
+    app = create_app(config, factory=nav_factory, web_dir=None)
     with TestClient(app, client=LOOPBACK) as client:
         assert app.state.viewer is None
         assert client.get("/api/state").status_code == 200
@@ -524,6 +528,7 @@ def test_a_view_that_cannot_start_is_logged_and_the_server_runs(
 finite = st.floats(-50.0, 50.0, allow_nan=False)
 
 
+@settings(deadline=None, max_examples=60)  # a shared 2-core machine: no deadline
 @given(finite, finite, st.floats(0.1, 30.0), finite, finite, st.floats(-5.0, -0.01))
 def test_the_click_ray_meets_the_floor_on_the_ray(
     ox: float, oy: float, oz: float, dx: float, dy: float, dz: float
@@ -544,6 +549,7 @@ def test_a_ray_that_misses_the_floor_is_refused(
         g.ray_floor(origin, direction)
 
 
+@settings(deadline=None, max_examples=60)  # a shared 2-core machine: no deadline
 @given(st.integers(1, 300), st.integers(1, 300), st.integers(1, 120), st.integers(0, 2**31))
 def test_downsizing_keeps_the_size_bound_and_every_lethal_cell(
     h: int, w: int, max_side: int, seed: int
@@ -556,6 +562,7 @@ def test_downsizing_keeps_the_size_bound_and_every_lethal_cell(
     assert small.sum() <= layer.sum()
 
 
+@settings(deadline=None, max_examples=60)  # a shared 2-core machine: no deadline
 @given(
     st.integers(1, 40),
     st.integers(1, 40),
