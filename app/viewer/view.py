@@ -5,10 +5,14 @@ so the loop never waits on the view. That thread redraws at most ``rate`` times 
 each redraw one ``server.atomic()`` batch: robot, people (cylinders with IDs and velocity
 arrows), predicted samples (faint lines), candidates (numbered; the chosen one thick and
 orange, the followed one green), goal, and the costmap as a colour-mapped ground image
-(only when the costmap changed, at most ``costmap_rate`` a second, downsized). Walls and
-props are drawn once per scenario. A click on the ground sets the goal: the click's ray is
-intersected with z = 0 and a ``SetGoal`` command goes to the nav service; its refusal is
-shown in that browser's panel. viser callbacks never touch the stack.
+(the rolling window laid onto one still image over the map's bounds, downsized, sent only
+when its cells changed and at most ``costmap_rate`` a second). Walls and props are drawn
+once per scenario. Nodes that change every update (arrows, samples, the costmap image) are
+made once and then only get new data. With no browser connected nothing is redrawn.
+
+A click on the ground sets the goal: the click's ray is intersected with z = 0 and a
+``SetGoal`` command goes to the nav service; its refusal is shown in that browser's panel.
+viser callbacks never touch the stack.
 """
 
 from __future__ import annotations
