@@ -21,7 +21,8 @@ from typing import Any
 
 import pytest
 
-CHROMIUM = Path("/usr/bin/chromium")
+CHROMIUM = Path(os.environ.get("ETIQUETTE_CHROMIUM") or "/usr/bin/chromium")
+"""Debian's chromium (never a downloaded browser)"""
 CHROMIUM_ARGS = [
     "--no-sandbox",
     "--disable-gpu",
@@ -59,9 +60,12 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
                 item.add_marker(pytest.mark.skip(reason=REASON))
 
 
+_taken: list[Path] = []
+
+
 def pytest_terminal_summary(terminalreporter: Any) -> None:
-    if SCREENSHOTS.is_dir() and any(SCREENSHOTS.iterdir()):
-        terminalreporter.write_line(f"browser screenshots: {SCREENSHOTS}")
+    if _taken:
+        terminalreporter.write_line(f"browser screenshots ({len(_taken)}): {SCREENSHOTS}")
 
 
 @dataclass
@@ -150,6 +154,7 @@ def shots() -> Callable[[Any, str], Path]:
     def take(page: Any, name: str) -> Path:
         path = SCREENSHOTS / f"{name}.png"
         page.screenshot(path=str(path), full_page=True)
+        _taken.append(path)
         return path
 
     return take
