@@ -101,6 +101,9 @@ def make_settings(tmp_path: Path) -> Callable[..., Settings]:
             "WRITER_INTERVAL": 0.05,
             "WRITER_RETRY": 0.1,
             "COMMAND_TIMEOUT": 20.0,
+            # the 3D view has its own tests (test_viewer.py); elsewhere it would only take
+            # a port and CPU
+            "VISER_ENABLED": False,
         }
         values.update(overrides)
         return Settings(**values)
