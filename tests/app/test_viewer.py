@@ -446,9 +446,13 @@ def test_path_buttons_override_and_the_safety_buttons_reach_the_service(running:
         wait_said(browser, message, lambda t: t == "Paused.")
         wait_for(lambda: running.state()["paused"] is True)
         n = len(running.state()["candidates"])
-        wait_for(lambda: browser.widget(f"Follow path {n}")[1]["visible"])
-        if n < 6:
-            assert not browser.widget(f"Follow path {n + 1}")[1]["visible"]
+
+        def visible(k: int) -> bool:
+            return bool(browser.widget(f"Follow path {k}")[1]["visible"])
+
+        # one button per candidate of the paused snapshot (the view may still be showing a
+        # snapshot from just before the pause, with another count, for one redraw)
+        wait_for(lambda: visible(n) and (n >= 6 or not visible(n + 1)))
         lines = [f"/candidates/{k}" for k in range(n)]
         wait_for(lambda: all(browser.node_type(name) == "LineSegmentsMessage" for name in lines))
         assert all(browser.node_type(f"{name}/label") == "LabelMessage" for name in lines)
