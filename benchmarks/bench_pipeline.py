@@ -11,8 +11,10 @@ tick the stack's own stage timings are split into
 - ticks with a replan: the same plus planning (target <= 40 ms median);
 
 the selector's own time is left out (it runs asynchronously for a VLM). A whole trial is
-timed with the simulator included, and the wall time is also scaled to 90 s of simulated
-time (a trial that reaches its goal earlier is shorter): target <= 10 s on one core.
+timed with the simulator included: the set-up (building the stack: the learned model's
+weights, the first tick's imports) and the loop from the first tick to the goal apart; the
+loop is also scaled to 90 s of simulated time (a trial that reaches its goal earlier is
+shorter), and set-up plus that is compared with the target of 10 s on one core.
 CPU time (``time.process_time``) is printed beside wall time because a shared machine
 preempts long calls.
 """
@@ -41,7 +43,7 @@ def main(argv: list[str] | None = None) -> int:
 
     print(
         f"{'scenario':<14} {'ticks':>5} {'tick ms':>8} {'replan ms':>9} "
-        f"{'sim s':>6} {'wall s':>7} {'cpu s':>6} {'wall/90s':>8}"
+        f"{'sim s':>6} {'wall s':>7} {'cpu s':>6} {'setup s':>7} {'90s est':>7}"
     )
     all_plain: list[float] = []
     all_replan: list[float] = []
@@ -51,13 +53,17 @@ def main(argv: list[str] | None = None) -> int:
         plain: list[float] = []
         replan: list[float] = []
         last_stamp = [0.0]
+        first_tick = [0.0]
 
         def on_tick(
             tick: object,
             plain: list[float] = plain,
             replan: list[float] = replan,
             last_stamp: list[float] = last_stamp,
+            first_tick: list[float] = first_tick,
         ) -> None:
+            if not first_tick[0]:
+                first_tick[0] = time.perf_counter()
             t = tick.timings  # type: ignore[attr-defined]
             base = sum(t.get(s, 0.0) for s in STAGES)
             for s in stage_ms:
@@ -73,14 +79,15 @@ def main(argv: list[str] | None = None) -> int:
         result = run_trial(name, "social", seed=args.seed, on_tick=on_tick)
         wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
         sim_s = max(last_stamp[0], 1e-6)
-        per90 = wall * 90.0 / sim_s
+        setup = first_tick[0] - wall0
+        per90 = setup + (wall - setup) * 90.0 / sim_s
         scaled.append(per90)
         all_plain += plain
         all_replan += replan
         print(
             f"{name:<14} {result.ticks:>5} {statistics.median(plain):>8.2f} "
             f"{statistics.median(replan) if replan else float('nan'):>9.2f} "
-            f"{sim_s:>6.1f} {wall:>7.2f} {cpu:>6.2f} {per90:>8.2f}",
+            f"{sim_s:>6.1f} {wall:>7.2f} {cpu:>6.2f} {setup:>7.2f} {per90:>7.2f}",
             flush=True,
         )
 
