@@ -23,8 +23,8 @@ from __future__ import annotations
 
 import argparse
 import asyncio
-import json
 import os
+import re
 import socket
 import statistics
 import subprocess
@@ -42,6 +42,9 @@ AUTH = {"Authorization": f"Bearer {TOKEN}"}
 SCENARIO = "walking-talk"
 LATE_TARGET = 0.05
 P99_TARGET_MS = 50.0
+SEQ = re.compile(r'\{"seq":(\d+)')
+CONNECTIONS = 16
+"""keep-alive connections of the REST load generator"""
 
 
 def free_port() -> int:
@@ -59,7 +62,7 @@ def start_server(port: int, data_dir: str, cpu: int | None) -> subprocess.Popen[
     }
     env.pop("DATABASE_URL", None)
     cmd = [sys.executable, "-m", "app.cli", "serve", "--scenario", SCENARIO, "--port", str(port)]
-    if cpu is not None:
+    if cpu is not None and cpu >= 0:
         cmd = ["taskset", "-c", str(cpu), *cmd]
     return subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
@@ -110,6 +113,7 @@ class Phase:
 
 class Bench:
     def __init__(self, port: int) -> None:
+        self.port = port
         self.base = f"http://127.0.0.1:{port}"
         self.ws_url = f"ws://127.0.0.1:{port}/api/live"
         self.http = httpx.AsyncClient(base_url=self.base, timeout=10)
@@ -155,45 +159,62 @@ class Bench:
                     text = await asyncio.wait_for(ws.recv(), 1.0)
                 except TimeoutError:
                     continue
-                seq = json.loads(text)["seq"]
+                seq = int(SEQ.match(text).group(1))  # type: ignore[union-attr]
                 counts[2 * k] += 1
                 if last is not None and seq > last + 1:
                     counts[2 * k + 1] += seq - last - 1
                 last = seq
 
     async def rest_load(self, stop: asyncio.Event, rate: float, phase: Phase) -> None:
+        """Open-loop GETs at ``rate`` over a pool of keep-alive connections (a minimal
+        HTTP/1.1 client, so that the load generator itself stays light)."""
         urls = ["/api/state", "/api/health", "/api/trials?limit=20", "/api/scenarios"]
         if self.trial_id is not None:
             urls.append(f"/api/trials/{self.trial_id}")
-        limits = httpx.Limits(max_connections=50, max_keepalive_connections=50)
-        async with httpx.AsyncClient(base_url=self.base, timeout=10, limits=limits) as http:
+        pool: asyncio.Queue[tuple[asyncio.StreamReader, asyncio.StreamWriter]] = asyncio.Queue()
+        conns = []
+        for _ in range(CONNECTIONS):
+            conn = await asyncio.open_connection("127.0.0.1", self.port)
+            conns.append(conn)
+            pool.put_nowait(conn)
 
-            async def one(url: str) -> None:
-                t0 = time.perf_counter()
-                try:
-                    r = await http.get(url)
-                    if r.status_code != 200:
-                        phase.errors += 1
-                except httpx.HTTPError:
+        async def one(url: str) -> None:
+            t0 = time.perf_counter()
+            reader, writer = await pool.get()
+            try:
+                writer.write(f"GET {url} HTTP/1.1\r\nHost: bench\r\n\r\n".encode())
+                status = int((await reader.readline()).split()[1])
+                length = 0
+                while (line := await reader.readline()) not in (b"\r\n", b""):
+                    name, _, value = line.decode("latin-1").partition(":")
+                    if name.lower() == "content-length":
+                        length = int(value)
+                await reader.readexactly(length)
+                if status != 200:
                     phase.errors += 1
-                dt = time.perf_counter() - t0
-                phase.latencies.append(dt)
-                phase.by_url.setdefault(url, []).append(dt)
+            except (OSError, ValueError, IndexError, asyncio.IncompleteReadError):
+                phase.errors += 1
+            finally:
+                pool.put_nowait((reader, writer))
+            dt = time.perf_counter() - t0
+            phase.latencies.append(dt)
+            phase.by_url.setdefault(url, []).append(dt)
 
-            tasks: set[asyncio.Task[None]] = set()
-            start = time.perf_counter()
-            n = 0
-            while not stop.is_set():
-                due = start + n / rate
-                delay = due - time.perf_counter()
-                if delay > 0:
-                    await asyncio.sleep(delay)
-                task = asyncio.create_task(one(urls[n % len(urls)]))
-                tasks.add(task)
-                task.add_done_callback(tasks.discard)
-                n += 1
-            if tasks:
-                await asyncio.gather(*tasks)
+        tasks: set[asyncio.Task[None]] = set()
+        start = time.perf_counter()
+        n = 0
+        while not stop.is_set():
+            delay = start + n / rate - time.perf_counter()
+            if delay > 0:
+                await asyncio.sleep(delay)
+            task = asyncio.create_task(one(urls[n % len(urls)]))
+            tasks.add(task)
+            task.add_done_callback(tasks.discard)
+            n += 1
+        if tasks:
+            await asyncio.gather(*tasks)
+        for _, writer in conns:
+            writer.close()
 
     async def phase(self, name: str, seconds: float, clients: int, rate: float) -> Phase:
         phase = Phase(name, seconds=seconds)
@@ -220,7 +241,7 @@ async def run(args: argparse.Namespace) -> list[Phase]:
     with tempfile.TemporaryDirectory(prefix="etiquette-bench-") as data:
         proc = start_server(port, data, args.server_cpu)
         try:
-            if args.client_cpu is not None:
+            if args.client_cpu is not None and args.client_cpu >= 0:
                 os.sched_setaffinity(0, {args.client_cpu})
             bench = Bench(port)
             await bench.wait_up()
@@ -257,13 +278,13 @@ def main() -> int:
         "--server-cpu",
         type=int,
         default=1 if cpus > 1 else None,
-        help="pin the server to this CPU (taskset)",
+        help="pin the server to this CPU (taskset); -1 = not pinned",
     )
     parser.add_argument(
         "--client-cpu",
         type=int,
         default=0 if cpus > 1 else None,
-        help="pin the load generator to this CPU",
+        help="pin the load generator to this CPU; -1 = not pinned",
     )
     args = parser.parse_args()
     results = []
