@@ -34,14 +34,23 @@ TARGET_MS = 10.0
 N_POINTS = 30_000
 
 
+CPU_MS: list[float] = []
+"""the CPU-time (this thread) median of each ``median_ms`` call, in call order"""
+
+
 def median_ms(fn: Callable[[], object], repeat: int = 200, warmup: int = 20) -> float:
+    """Median wall time of one call [ms]; its median CPU time (``time.thread_time``, not
+    inflated by other processes on the core) goes to ``CPU_MS``."""
     for _ in range(warmup):
         fn()
-    times = []
+    times, cpu = [], []
     for _ in range(repeat):
+        c0 = time.thread_time()
         t0 = time.perf_counter()
         fn()
         times.append(time.perf_counter() - t0)
+        cpu.append(time.thread_time() - c0)
+    CPU_MS.append(1e3 * float(np.median(cpu)))
     return 1e3 * float(np.median(times))
 
 
@@ -61,6 +70,11 @@ def make_frame() -> SensorFrame:
     if len(pts) < N_POINTS:  # the few rays that miss everything
         pts = np.concatenate([pts, pts[: N_POINTS - len(pts)]])
     return dataclasses.replace(frame, points=pts[:N_POINTS])
+
+
+def _cpu() -> str:
+    """The latest case's CPU-time median, for printing after its wall time."""
+    return f" (cpu {CPU_MS[-1]:.3f} ms)"
 
 
 class FixedDetections:
@@ -88,11 +102,11 @@ def main() -> None:
     t_reg = median_ms(
         lambda: reg.register(frame.points, frame.T_robot_lidar, cam, boxes, T_map_robot)
     )
-    print(f"registration, 10 boxes:          {t_reg:7.3f} ms")
+    print(f"registration, 10 boxes:          {t_reg:7.3f} ms{_cpu()}")
 
     tracker = ByteTracker()
     t_trk = median_ms(lambda: tracker.update(boxes, scores))
-    print(f"ByteTrack update, 10 boxes:      {t_trk:7.3f} ms")
+    print(f"ByteTrack update, 10 boxes:      {t_trk:7.3f} ms{_cpu()}")
 
     est = SensorsEstimator(detector=FixedDetections(dets))
     stamp = [0.0]
@@ -104,7 +118,7 @@ def main() -> None:
     t_frame = median_ms(camera_tick)
     verdict = "OK" if t_frame <= TARGET_MS else "MISSED"
     print(
-        f"camera frame (track+register+states): {t_frame:7.3f} ms  "
+        f"camera frame (track+register+states): {t_frame:7.3f} ms{_cpu()}  "
         f"target <= {TARGET_MS:.0f} ms  ({t_frame / TARGET_MS:.2f} of target, {verdict})"
     )
     no_image = dataclasses.replace(frame, image=None, depth=None, camera=None)
@@ -114,7 +128,7 @@ def main() -> None:
     def plain_tick() -> None:
         assert len(est.update(between)) == len(dets)
 
-    print(f"tick without camera image:       {median_ms(plain_tick):7.3f} ms")
+    print(f"tick without camera image:       {median_ms(plain_tick):7.3f} ms{_cpu()}")
 
     # Clustering alone: our 1-D k-means against scipy's kmeans2 on the same box depths.
     _, ok, p_cam = project_lidar(cam, frame.T_robot_lidar, frame.points)
@@ -125,6 +139,7 @@ def main() -> None:
         m = ok & (uv[:, 0] >= b[0]) & (uv[:, 0] <= b[2]) & (uv[:, 1] >= b[1]) & (uv[:, 1] <= b[3])
         depths.append(p_cam[m, 2])
     t_ours = median_ms(lambda: [kmeans_1d(d, 3) for d in depths if len(d) >= 3])
+    cpu_ours = _cpu()
 
     def scipy_ref() -> None:
         for d in depths:
@@ -133,14 +148,17 @@ def main() -> None:
 
     t_ref = median_ms(scipy_ref, repeat=50, warmup=5)
     print(
-        f"clustering 10 boxes: kmeans_1d {t_ours:.3f} ms, scipy kmeans2 {t_ref:.3f} ms "
+        f"clustering 10 boxes: kmeans_1d {t_ours:.3f} ms{cpu_ours}, scipy kmeans2 {t_ref:.3f} ms "
         f"(reference / ours = {t_ref / t_ours:.1f}x); points per box {[len(d) for d in depths]}"
     )
 
     sim = SimDetector()
-    print(f"sim detector (with depth image): {median_ms(lambda: sim.detect(frame), 50, 5):7.3f} ms")
+    t_sim = median_ms(lambda: sim.detect(frame), 50, 5)
+    print(f"sim detector (with depth image): {t_sim:7.3f} ms{_cpu()}")
     hog = HogDetector()
-    print(f"hog detector, 640x480:           {median_ms(lambda: hog.detect(frame), 5, 1):7.3f} ms")
+    print(
+        f"hog detector, 640x480:           {median_ms(lambda: hog.detect(frame), 5, 1):7.3f} ms{_cpu()}"
+    )
 
 
 if __name__ == "__main__":
