@@ -81,6 +81,13 @@ class TrackHistory:
     facing: float | None = None
     facing_var: float = 0.0
     facing_stamp: float = 0.0
+    _fit: tuple[FloatArray, FloatArray, float, bool] | None = field(
+        default=None, init=False, repr=False, compare=False
+    )
+    """``fit()`` of the current history (None: not computed since the last change); the
+    estimator asks for it several times per frame (prediction, camera motion, jump test,
+    state)"""
+    _fit_key: tuple[int, float] | None = field(default=None, init=False, repr=False, compare=False)
 
     # -- observations --------------------------------------------------------------------
     def add(
@@ -129,10 +136,12 @@ class TrackHistory:
     def _restart(self) -> None:
         self.stamps.clear()
         self.positions.clear()
+        self._fit = None
         self.facing = None
         self.restarts += 1
 
     def _append(self, stamp: float, p: FloatArray) -> None:
+        self._fit = None
         self.stamps.append(stamp)
         self.positions.append(p)
         horizon = max(self.options.history_time, self.options.window)
@@ -155,7 +164,16 @@ class TrackHistory:
     # -- estimates -----------------------------------------------------------------------
     def fit(self) -> tuple[FloatArray, FloatArray, float, bool]:
         """Least-squares line over the window: (3,) position at the latest stamp,
-        (2,) velocity [m/s], variance factor of the position, and whether it is dynamic."""
+        (2,) velocity [m/s], variance factor of the position, and whether it is dynamic.
+
+        Computed once per change of the history (the arrays returned are fresh copies)."""
+        key = (len(self.stamps), self.stamps[-1])
+        if self._fit is None or self._fit_key != key:
+            self._fit, self._fit_key = self._compute_fit(), key
+        pos, vel, var_factor, dynamic = self._fit
+        return pos.copy(), vel.copy(), var_factor, dynamic
+
+    def _compute_fit(self) -> tuple[FloatArray, FloatArray, float, bool]:
         o = self.options
         t_last = self.stamps[-1]
         t = np.fromiter(self.stamps, dtype=np.float64) - t_last
