@@ -10,6 +10,9 @@ KMeans with 3 clusters).
 
 from __future__ import annotations
 
+import itertools
+import math
+from bisect import bisect_left
 from dataclasses import dataclass
 from typing import Any
 
@@ -38,26 +41,30 @@ class KMeans1D:
 
 
 def _lloyd(
-    v: FloatArray, csum: FloatArray, csq: FloatArray, centers: list[float], max_iter: int
+    v: list[float], csum: list[float], csq: list[float], centers: list[float], max_iter: int
 ) -> tuple[list[float], list[int], float, int]:
     """Lloyd iterations on sorted ``v`` until the assignment stops changing.
 
     Returns centres, run edges (k + 1), the within-cluster sum of squares and the number
-    of iterations. Scalar Python on the k centres: for k = 3 this beats array calls.
+    of iterations. Scalar Python on the k centres and Python lists (``bisect`` is
+    ``searchsorted(side="left")``, the float arithmetic the same IEEE operations): for
+    k = 3 this beats array calls several times over.
     """
     n, k = len(v), len(centers)
     edges: list[int] = []
     it = 0
     for it in range(1, max_iter + 1):  # noqa: B007 - the count is returned
-        bounds = [(centers[i] + centers[i + 1]) / 2.0 for i in range(k - 1)]
-        new_edges = [0, *v.searchsorted(bounds, side="left").tolist(), n]
+        new_edges = [0]
+        for i in range(k - 1):
+            new_edges.append(bisect_left(v, (centers[i] + centers[i + 1]) / 2.0))
+        new_edges.append(n)
         if new_edges == edges:
             break
         edges = new_edges
         new = []
         for i in range(k):
             a, b = edges[i], edges[i + 1]
-            new.append(float(csum[b] - csum[a]) / (b - a) if b > a else centers[i])
+            new.append((csum[b] - csum[a]) / (b - a) if b > a else centers[i])
         for i in range(1, k):  # Lloyd keeps 1-D centres ordered; guard against rounding
             new[i] = max(new[i], new[i - 1])
         centers = new
@@ -65,8 +72,8 @@ def _lloyd(
     for i in range(k):
         a, b = edges[i], edges[i + 1]
         if b > a:
-            s1 = float(csum[b] - csum[a])
-            sse += float(csq[b] - csq[a]) - s1 * s1 / (b - a)
+            s1 = csum[b] - csum[a]
+            sse += (csq[b] - csq[a]) - s1 * s1 / (b - a)
     return centers, edges, sse, it
 
 
@@ -81,18 +88,20 @@ def kmeans_1d(x: FloatArray, k: int = 3, *, max_iter: int = 100) -> KMeans1D:
     n = len(v)
     if n == 0:
         raise ValueError("kmeans_1d needs at least one value")
-    if not np.all(np.isfinite(v)):
+    if not (math.isfinite(v[0]) and math.isfinite(v[-1])):  # sorted: NaN goes last
         raise ValueError("kmeans_1d got non-finite values")
     k = max(1, min(int(k), n))
-    csum = np.concatenate([[0.0], np.cumsum(v)])
-    csq = np.concatenate([[0.0], np.cumsum(v * v)])
-    inits = [v[((np.arange(k) + 0.5) / k * n).astype(np.int64)].tolist()]
+    vl = v.tolist()
+    # The running sums np.cumsum gives (sequential), as Python floats.
+    csum = [0.0, *np.cumsum(v).tolist()]
+    csq = [0.0, *np.cumsum(v * v).tolist()]
+    inits = [[vl[int((i + 0.5) / k * n)] for i in range(k)]]
     if k > 1:
-        cuts = np.sort(np.argsort(-np.diff(v), kind="stable")[: k - 1] + 1)
-        edges = np.concatenate([[0], cuts, [n]])
-        inits.append(((csum[edges[1:]] - csum[edges[:-1]]) / np.diff(edges)).tolist())
-    best = min((_lloyd(v, csum, csq, c, max_iter) for c in inits), key=lambda r: r[2])
-    centers = np.asarray(best[0])
+        cuts = np.sort(np.argsort(-np.diff(v), kind="stable")[: k - 1] + 1).tolist()
+        edges = [0, *cuts, n]
+        inits.append([(csum[b] - csum[a]) / (b - a) for a, b in itertools.pairwise(edges)])
+    best = min((_lloyd(vl, csum, csq, c, max_iter) for c in inits), key=lambda r: r[2])
+    centers = np.asarray(best[0], dtype=np.float64)
     return KMeans1D(
         centers=centers,
         counts=np.diff(best[1]).astype(np.int64),

@@ -133,14 +133,19 @@ def _dominant(d: FloatArray, o: RegistrationOptions, prior: float) -> tuple[Bool
     return group[km.labels(d)] == best, float(centers[best])
 
 
-def _in_boxes(uv: FloatArray, boxes: FloatArray) -> BoolArray:
-    """(M, N) whether each of (N, 2) pixels lies in each of (M, 4) boxes."""
-    return (
-        (uv[None, :, 0] >= boxes[:, None, 0])
-        & (uv[None, :, 0] <= boxes[:, None, 2])
-        & (uv[None, :, 1] >= boxes[:, None, 1])
-        & (uv[None, :, 1] <= boxes[:, None, 3])
-    )
+def _in_boxes(u_sorted: FloatArray, v_sorted: FloatArray, boxes: FloatArray) -> list[IntArray]:
+    """Positions (into the u-sorted arrays, increasing) of the pixels inside each of (M, 4)
+    boxes, the bounds included: one binary search per box side on u, then v on that run
+    only (not M masks over all the points)."""
+    b = as_boxes(boxes)
+    lo = u_sorted.searchsorted(b[:, 0], side="left")
+    hi = np.maximum(u_sorted.searchsorted(b[:, 2], side="right"), lo)
+    hi[np.isnan(b[:, 2])] = lo[np.isnan(b[:, 2])]  # "u <= NaN" holds for no pixel
+    out = []
+    for i, (a, z) in enumerate(zip(lo.tolist(), hi.tolist(), strict=True)):
+        v = v_sorted[a:z]
+        out.append(np.flatnonzero((v >= b[i, 1]) & (v <= b[i, 3])) + a)
+    return out
 
 
 class DepthRegistrar:
@@ -187,29 +192,43 @@ class DepthRegistrar:
         if m and len(p_l):
             # Height first (one row of the transform), so only plausible points are projected.
             z_robot = p_l @ T_rl[2, :3] + T_rl[2, 3]
-            keep = (z_robot >= o.min_height) & (z_robot <= o.max_height)
-            p_l = p_l[keep]
+            p_l = p_l.take(np.flatnonzero((z_robot >= o.min_height) & (z_robot <= o.max_height)), 0)
             p_cam = transform_points(T_camera_lidar(camera, T_rl), p_l)
+            # Only points in front of the camera (z > min_depth, which no camera projects) and
+            # within max_depth are projected.
+            z_cam = p_cam[:, 2]
+            near = np.flatnonzero((z_cam > camera.min_depth) & (z_cam <= o.max_depth))
             # Unclipped: a box cut at the image edge is extended past it (extend_cut_boxes).
-            uv, vis = camera.project_unclipped(p_cam)
-            vis &= p_cam[:, 2] <= o.max_depth
-            p_cam, uv, p_l = p_cam[vis], uv[vis], p_l[vis]
+            uv, vis = camera.project_unclipped(p_cam.take(near, 0))
+            if not vis.all():
+                near, uv = near[vis], uv[vis]
+            # near: index into p_l (and z_cam, the depth along the optical axis) of each
+            # visible point, in the order of increasing u (stable): a box's columns are then
+            # one contiguous run of them.
+            order = np.argsort(uv[:, 0], kind="stable")
+            near = near[order]
+            u_sorted, v_sorted = uv[order, 0], uv[order, 1]
             prior = np.full(m, np.nan) if prior_depth is None else np.asarray(prior_depth, float)
             full = self.extend_cut_boxes(b, camera)
-            inside = _in_boxes(uv, shrink_boxes(full, o.box_shrink_x, o.box_shrink_y))
-            num_points = inside.sum(axis=1).astype(np.int64)
-            cand = {
-                int(i): np.flatnonzero(inside[i])
-                for i in np.flatnonzero(num_points >= o.min_points)
-            }
-            first = {i: _dominant(p_cam[idx, 2], o, prior[i]) for i, idx in cand.items()}
+            # Each box's points as increasing indices into p_l (the order of the points).
+            inside = [
+                np.sort(near[k])
+                for k in _in_boxes(
+                    u_sorted, v_sorted, shrink_boxes(full, o.box_shrink_x, o.box_shrink_y)
+                )
+            ]
+            num_points = np.array([len(k) for k in inside], dtype=np.int64)
+            cand = {int(i): inside[i] for i in np.flatnonzero(num_points >= o.min_points)}
+            first = {i: _dominant(z_cam[idx], o, prior[i]) for i, idx in cand.items()}
             # Nearest person first; each LiDAR return belongs to one person at most: the
             # returns at a registered person's depth anywhere in their (whole) box are
             # theirs, so a far box overlapping a nearer one is not given the nearer body.
-            claim_boxes = shrink_boxes(full, 1.0 + 2.0 * o.claim_margin, 1.0)
-            in_full = _in_boxes(uv, claim_boxes) if len(first) > 1 else None
+            in_full: list[IntArray] = []
+            if len(first) > 1:
+                claim_boxes = shrink_boxes(full, 1.0 + 2.0 * o.claim_margin, 1.0)
+                in_full = [near[k] for k in _in_boxes(u_sorted, v_sorted, claim_boxes)]
             done: list[int] = []
-            claimed = np.zeros(len(p_cam), dtype=bool)
+            claimed = np.zeros(len(p_l), dtype=bool)
             for i in sorted(first, key=lambda k: first[k][1]):
                 idx = cand[i]
                 members, d_mean = first[i]
@@ -218,15 +237,18 @@ class DepthRegistrar:
                     idx = idx[~taken]
                     if len(idx) < o.min_points:
                         continue
-                    members, d_mean = _dominant(p_cam[idx, 2], o, prior[i])
+                    members, d_mean = _dominant(z_cam[idx], o, prior[i])
                 sel = idx[members]
-                if in_full is not None:
-                    claimed |= in_full[i] & (np.abs(p_cam[:, 2] - d_mean) <= o.merge_gap)
+                if in_full:
+                    c = in_full[i]
+                    claimed[c[np.abs(z_cam[c] - d_mean) <= o.merge_gap]] = True
                 num_dom[i] = len(sel)
                 depth[i] = d_mean
                 p_i = transform_points(T_rl, p_l[sel]).mean(axis=0)
-                if any(np.hypot(*(p_robot[j, :2] - p_i[:2])) < o.duplicate_distance for j in done):
-                    continue  # the same body as a nearer box: not this box's person
+                if done:
+                    gap = np.hypot(p_robot[done, 0] - p_i[0], p_robot[done, 1] - p_i[1])
+                    if (gap < o.duplicate_distance).any():
+                        continue  # the same body as a nearer box: not this box's person
                 p_robot[i] = p_i
                 ok[i] = True
                 done.append(i)
