@@ -13,6 +13,7 @@ from __future__ import annotations
 import itertools
 import math
 from bisect import bisect_left
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -77,6 +78,49 @@ def _lloyd(
     return centers, edges, sse, it
 
 
+def _lloyd3(
+    v: list[float], csum: list[float], csq: list[float], centers: list[float], max_iter: int
+) -> tuple[list[float], list[int], float, int]:
+    """``_lloyd`` for k = 3 (the registration's), unrolled on local floats: the same
+    operations in the same order, about three times faster."""
+    n = len(v)
+    c0, c1, c2 = centers
+    e1 = e2 = -1
+    it = 0
+    for it in range(1, max_iter + 1):  # noqa: B007 - the count is returned
+        n1 = bisect_left(v, (c0 + c1) / 2.0)
+        n2 = bisect_left(v, (c1 + c2) / 2.0)
+        if n1 == e1 and n2 == e2:
+            break
+        e1, e2 = n1, n2
+        if e1 > 0:
+            c0 = (csum[e1] - csum[0]) / e1
+        if e2 > e1:
+            c1 = (csum[e2] - csum[e1]) / (e2 - e1)
+        if n > e2:
+            c2 = (csum[n] - csum[e2]) / (n - e2)
+        if c0 > c1:  # max(c1, c0), as _lloyd's ordering guard
+            c1 = c0
+        if c1 > c2:
+            c2 = c1
+    edges = [0, e1, e2, n]
+    sse = 0.0
+    for a, b in ((0, e1), (e1, e2), (e2, n)):
+        if b > a:
+            s1 = csum[b] - csum[a]
+            sse += (csq[b] - csq[a]) - s1 * s1 / (b - a)
+    return [c0, c1, c2], edges, sse, it
+
+
+def _runs(
+    v: list[float], csum: list[float], csq: list[float], inits: list[list[float]], max_iter: int
+) -> KMeans1D:
+    """Lloyd from each start; the lowest within-cluster sum of squares wins (the first on
+    ties)."""
+    lloyd = _lloyd3 if len(inits[0]) == 3 and max_iter >= 1 else _lloyd
+    return _result(min((lloyd(v, csum, csq, c, max_iter) for c in inits), key=lambda r: r[2]))
+
+
 def kmeans_1d(x: FloatArray, k: int = 3, *, max_iter: int = 100) -> KMeans1D:
     """Cluster (n,) values into ``min(k, n)`` groups. Raises ValueError on empty input.
 
@@ -100,7 +144,10 @@ def kmeans_1d(x: FloatArray, k: int = 3, *, max_iter: int = 100) -> KMeans1D:
         cuts = np.sort(np.argsort(-np.diff(v), kind="stable")[: k - 1] + 1).tolist()
         edges = [0, *cuts, n]
         inits.append([(csum[b] - csum[a]) / (b - a) for a, b in itertools.pairwise(edges)])
-    best = min((_lloyd(vl, csum, csq, c, max_iter) for c in inits), key=lambda r: r[2])
+    return _runs(vl, csum, csq, inits, max_iter)
+
+
+def _result(best: tuple[list[float], list[int], float, int]) -> KMeans1D:
     centers = np.asarray(best[0], dtype=np.float64)
     return KMeans1D(
         centers=centers,
@@ -108,6 +155,58 @@ def kmeans_1d(x: FloatArray, k: int = 3, *, max_iter: int = 100) -> KMeans1D:
         bounds=(centers[:-1] + centers[1:]) / 2.0,
         iterations=best[3],
     )
+
+
+def kmeans_1d_many(xs: Sequence[FloatArray], k: int = 3, *, max_iter: int = 100) -> list[KMeans1D]:
+    """``[kmeans_1d(x, k, max_iter=max_iter) for x in xs]``, the same results to the bit,
+    with the set-up (sort, running sums, widest gaps) done for all the arrays at once in
+    one padded (B, n_max) array: the depths of all the person boxes of a frame. Arrays with
+    fewer than ``k`` values (or k < 2) go through ``kmeans_1d``.
+    """
+    k = int(k)
+    vals = [np.asarray(x, dtype=np.float64).reshape(-1) for x in xs]
+    out: list[KMeans1D | None] = [None] * len(vals)
+    batch = [i for i, v in enumerate(vals) if len(v) >= k] if k >= 2 else []
+    if len(batch) < len(vals):
+        for i in sorted(set(range(len(vals))) - set(batch)):
+            out[i] = kmeans_1d(vals[i], k, max_iter=max_iter)
+    if batch:
+        n = np.array([len(vals[i]) for i in batch], dtype=np.int64)
+        nb, width = len(batch), int(n.max())
+        pad = np.arange(width)[None, :] >= n[:, None]
+        flat = np.concatenate([vals[i] for i in batch])
+        if not np.isfinite(flat).all():
+            raise ValueError("kmeans_1d got non-finite values")
+        v = np.full((nb, width), np.inf)
+        v[~pad] = flat
+        v.sort(axis=1)  # each row as np.sort of its values, the padding (+inf) last
+        v0 = np.where(pad, 0.0, v)
+        # Row-wise running sums: the same sequential additions as the 1-D np.cumsum.
+        csum = np.cumsum(v0, axis=1)
+        csq = np.cumsum(v0 * v0, axis=1)
+        # The k - 1 widest gaps, ties to the first (as a stable argsort of -gap).
+        with np.errstate(invalid="ignore"):
+            gap = np.diff(v, axis=1)
+        gap[pad[:, 1:]] = -np.inf
+        rows = np.arange(nb)
+        cuts = np.empty((nb, k - 1), dtype=np.int64)
+        for j in range(k - 1):
+            cuts[:, j] = gap.argmax(axis=1)
+            gap[rows, cuts[:, j]] = -np.inf
+        cuts.sort(axis=1)
+        cuts += 1
+        for j, i in enumerate(batch):
+            m = int(n[j])
+            vl = v[j, :m].tolist()
+            cs = [0.0, *csum[j, :m].tolist()]
+            cq = [0.0, *csq[j, :m].tolist()]
+            edges = [0, *cuts[j].tolist(), m]
+            inits = [
+                [vl[int((q + 0.5) / k * m)] for q in range(k)],
+                [(cs[b] - cs[a]) / (b - a) for a, b in itertools.pairwise(edges)],
+            ]
+            out[i] = _runs(vl, cs, cq, inits, max_iter)
+    return [r for r in out if r is not None]
 
 
 def merge_close(result: KMeans1D, min_gap: float) -> tuple[IntArray, FloatArray, IntArray]:

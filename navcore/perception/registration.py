@@ -39,7 +39,7 @@ import numpy.typing as npt
 
 from navcore.perception.boxes import as_boxes, shrink_boxes
 from navcore.perception.camera import CameraModel, T_camera_lidar, transform_points
-from navcore.perception.kmeans1d import kmeans_1d, merge_close
+from navcore.perception.kmeans1d import KMeans1D, kmeans_1d, kmeans_1d_many, merge_close
 
 FloatArray = npt.NDArray[np.floating[Any]]
 BoolArray = npt.NDArray[np.bool_]
@@ -122,7 +122,20 @@ def _dominant(d: FloatArray, o: RegistrationOptions, prior: float) -> tuple[Bool
     none) lies within ``prior_gate`` of a cluster with at least ``min_points`` members:
     then the nearest such cluster.
     """
-    km = kmeans_1d(d, o.clusters)
+    return _pick(d, kmeans_1d(d, o.clusters), o, prior)
+
+
+def _dominant_many(
+    ds: list[FloatArray], o: RegistrationOptions, priors: list[float]
+) -> list[tuple[BoolArray, float]]:
+    """``_dominant`` of several boxes' depths, their k-means set up together."""
+    kms = kmeans_1d_many(ds, o.clusters)
+    return [_pick(d, km, o, p) for d, km, p in zip(ds, kms, priors, strict=True)]
+
+
+def _pick(
+    d: FloatArray, km: KMeans1D, o: RegistrationOptions, prior: float
+) -> tuple[BoolArray, float]:
     group, centers, counts = merge_close(km, o.merge_gap)
     best = int(np.argmax(counts))  # argmax returns the nearest one on ties
     if math.isfinite(prior):
@@ -219,7 +232,10 @@ class DepthRegistrar:
             ]
             num_points = np.array([len(k) for k in inside], dtype=np.int64)
             cand = {int(i): inside[i] for i in np.flatnonzero(num_points >= o.min_points)}
-            first = {i: _dominant(z_cam[idx], o, prior[i]) for i, idx in cand.items()}
+            depths = [z_cam[idx] for idx in cand.values()]
+            first = dict(
+                zip(cand, _dominant_many(depths, o, [prior[i] for i in cand]), strict=True)
+            )
             # Nearest person first; each LiDAR return belongs to one person at most: the
             # returns at a registered person's depth anywhere in their (whole) box are
             # theirs, so a far box overlapping a nearer one is not given the nearer body.
