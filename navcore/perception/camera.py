@@ -148,6 +148,11 @@ class PinholeCamera:
         """Like ``project`` but keeps pixels outside the image (still refuses z <= min)."""
         p = np.asarray(p_camera, dtype=np.float64).reshape(-1, 3)
         front = p[:, 2] > self.min_depth
+        if front.all():  # the usual case: no masked copies (the same values)
+            uv = np.empty((p.shape[0], 2))
+            uv[:, 0] = self.fx * p[:, 0] / p[:, 2] + self.cx
+            uv[:, 1] = self.fy * p[:, 1] / p[:, 2] + self.cy
+            return uv, front
         uv = np.full((p.shape[0], 2), np.nan)
         uv[front, 0] = self.fx * p[front, 0] / p[front, 2] + self.cx
         uv[front, 1] = self.fy * p[front, 1] / p[front, 2] + self.cy

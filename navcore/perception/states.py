@@ -81,13 +81,13 @@ class TrackHistory:
     facing: float | None = None
     facing_var: float = 0.0
     facing_stamp: float = 0.0
-    _fit: tuple[FloatArray, FloatArray, float, bool] | None = field(
+    _cache: dict[str, Any] = field(default_factory=dict, init=False, repr=False, compare=False)
+    """``fit()`` and the history as arrays, for the history of ``_cache_key`` (emptied when
+    it changes): the estimator asks for the fit several times per frame (prediction,
+    camera motion, jump test, state)"""
+    _cache_key: tuple[int, float] | None = field(
         default=None, init=False, repr=False, compare=False
     )
-    """``fit()`` of the current history (None: not computed since the last change); the
-    estimator asks for it several times per frame (prediction, camera motion, jump test,
-    state)"""
-    _fit_key: tuple[int, float] | None = field(default=None, init=False, repr=False, compare=False)
 
     # -- observations --------------------------------------------------------------------
     def add(
@@ -136,12 +136,12 @@ class TrackHistory:
     def _restart(self) -> None:
         self.stamps.clear()
         self.positions.clear()
-        self._fit = None
+        self._cache.clear()
         self.facing = None
         self.restarts += 1
 
     def _append(self, stamp: float, p: FloatArray) -> None:
-        self._fit = None
+        self._cache.clear()
         self.stamps.append(stamp)
         self.positions.append(p)
         horizon = max(self.options.history_time, self.options.window)
@@ -167,19 +167,34 @@ class TrackHistory:
         (2,) velocity [m/s], variance factor of the position, and whether it is dynamic.
 
         Computed once per change of the history (the arrays returned are fresh copies)."""
-        key = (len(self.stamps), self.stamps[-1])
-        if self._fit is None or self._fit_key != key:
-            self._fit, self._fit_key = self._compute_fit(), key
-        pos, vel, var_factor, dynamic = self._fit
+        fit = self._cached("fit", self._compute_fit)
+        pos, vel, var_factor, dynamic = fit
         return pos.copy(), vel.copy(), var_factor, dynamic
+
+    def _cached(self, name: str, compute: Any) -> Any:
+        key = (len(self.stamps), self.stamps[-1])
+        if self._cache_key != key:
+            self._cache.clear()
+            self._cache_key = key
+        if name not in self._cache:
+            self._cache[name] = compute()
+        return self._cache[name]
+
+    def _arrays(self) -> tuple[FloatArray, FloatArray]:
+        """(n,) stamps and (n, 3) positions of the history (cached: do not modify)."""
+        return self._cached(
+            "arrays",
+            lambda: (np.fromiter(self.stamps, dtype=np.float64), np.stack(list(self.positions))),
+        )
 
     def _compute_fit(self) -> tuple[FloatArray, FloatArray, float, bool]:
         o = self.options
         t_last = self.stamps[-1]
-        t = np.fromiter(self.stamps, dtype=np.float64) - t_last
+        stamps, positions = self._arrays()
+        t = stamps - t_last
         sel = t >= -o.window - 1e-9
         t = t[sel]
-        p = np.stack(list(self.positions))[sel]
+        p = positions[sel]
         n = len(t)
         span = float(t[-1] - t[0])
         if n < o.min_velocity_points or span < o.min_velocity_span:
@@ -218,9 +233,10 @@ class TrackHistory:
             return None
         xy = pos[:2] + vel * age
         std = math.sqrt(o.measurement_std**2 * var_factor + (o.age_std_rate * age) ** 2)
-        keep = np.fromiter(self.stamps, dtype=np.float64) >= now - o.history_time
-        hist = np.stack(list(self.positions))[keep, :2]
-        hist_t = np.fromiter(self.stamps, dtype=np.float64)[keep]
+        stamps, positions = self._arrays()
+        keep = stamps >= now - o.history_time
+        hist = positions[keep, :2]
+        hist_t = stamps[keep]
         hist = np.concatenate([hist[:-1], xy[None]], axis=0) if len(hist) else xy[None]
         hist_t = np.concatenate([hist_t[:-1], [now]]) if len(hist_t) else np.array([now])
         facing, facing_std = None, None
