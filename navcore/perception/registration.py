@@ -146,19 +146,43 @@ def _pick(
     return group[km.labels(d)] == best, float(centers[best])
 
 
-def _in_boxes(u_sorted: FloatArray, v_sorted: FloatArray, boxes: FloatArray) -> list[IntArray]:
-    """Positions (into the u-sorted arrays, increasing) of the pixels inside each of (M, 4)
-    boxes, the bounds included: one binary search per box side on u, then v on that run
-    only (not M masks over all the points)."""
-    b = as_boxes(boxes)
-    lo = u_sorted.searchsorted(b[:, 0], side="left")
-    hi = np.maximum(u_sorted.searchsorted(b[:, 2], side="right"), lo)
-    hi[np.isnan(b[:, 2])] = lo[np.isnan(b[:, 2])]  # "u <= NaN" holds for no pixel
-    out = []
-    for i, (a, z) in enumerate(zip(lo.tolist(), hi.tolist(), strict=True)):
-        v = v_sorted[a:z]
-        out.append(np.flatnonzero((v >= b[i, 1]) & (v <= b[i, 3])) + a)
-    return out
+def _column_bins(u: FloatArray, width: int) -> npt.NDArray[np.int16]:
+    """A non-decreasing int16 image-column bin of each u [px] (u clipped to [-2 W, 3 W],
+    2000 bins): the points are sorted by it with numpy's radix sort."""
+    lo, hi = -2.0 * width, 3.0 * width
+    return ((np.clip(u, lo, hi) - lo) * (2000.0 / (hi - lo))).astype(np.int16)
+
+
+class _ColumnIndex:
+    """Pixels sorted by column bin, to find the ones inside boxes without a pass over all
+    of them per box: a box's columns are one contiguous run of the sorted pixels, tested
+    exactly (bounds included) on that run only."""
+
+    def __init__(self, uv: FloatArray, width: int) -> None:
+        self.width = width
+        bins = _column_bins(uv[:, 0], width)
+        self.order = np.argsort(bins, kind="stable")
+        self.bins = bins[self.order]
+        self.u, self.v = uv[self.order, 0], uv[self.order, 1]
+
+    def inside(self, boxes: FloatArray) -> list[IntArray]:
+        """Indices (into ``uv``, any order) of the pixels inside each of (M, 4) boxes."""
+        b = as_boxes(boxes)
+        bad = np.isnan(b).any(axis=1)  # a NaN side holds no pixel
+        edges = _column_bins(np.where(bad[:, None], 0.0, b[:, [0, 2]]), self.width)
+        lo = self.bins.searchsorted(edges[:, 0], side="left").tolist()
+        hi = self.bins.searchsorted(edges[:, 1], side="right").tolist()
+        out = []
+        for i in range(len(b)):
+            if bad[i] or hi[i] <= lo[i]:
+                out.append(np.zeros(0, dtype=np.int64))
+                continue
+            sl = slice(lo[i], hi[i])
+            u, v = self.u[sl], self.v[sl]
+            x0, y0, x1, y1 = b[i]
+            hit = (u >= x0) & (u <= x1) & (v >= y0) & (v <= y1)
+            out.append(self.order[sl][hit])
+        return out
 
 
 class DepthRegistrar:
@@ -204,7 +228,10 @@ class DepthRegistrar:
         T_rl = np.asarray(T_robot_lidar, dtype=np.float64)
         if m and len(p_l):
             # Height first (one row of the transform), so only plausible points are projected.
-            z_robot = p_l @ T_rl[2, :3] + T_rl[2, 3]
+            if T_rl[2, 0] == 0.0 and T_rl[2, 1] == 0.0 and T_rl[2, 2] == 1.0:
+                z_robot = p_l[:, 2] + T_rl[2, 3]  # a level LiDAR: the same values, cheaper
+            else:
+                z_robot = p_l @ T_rl[2, :3] + T_rl[2, 3]
             p_l = p_l.take(np.flatnonzero((z_robot >= o.min_height) & (z_robot <= o.max_height)), 0)
             p_cam = transform_points(T_camera_lidar(camera, T_rl), p_l)
             # Only points in front of the camera (z > min_depth, which no camera projects) and
@@ -216,20 +243,13 @@ class DepthRegistrar:
             if not vis.all():
                 near, uv = near[vis], uv[vis]
             # near: index into p_l (and z_cam, the depth along the optical axis) of each
-            # visible point, in the order of increasing u (stable): a box's columns are then
-            # one contiguous run of them.
-            order = np.argsort(uv[:, 0], kind="stable")
-            near = near[order]
-            u_sorted, v_sorted = uv[order, 0], uv[order, 1]
+            # visible point; boxes are looked up in the points' column index.
+            columns = _ColumnIndex(uv, camera.width)
             prior = np.full(m, np.nan) if prior_depth is None else np.asarray(prior_depth, float)
             full = self.extend_cut_boxes(b, camera)
             # Each box's points as increasing indices into p_l (the order of the points).
-            inside = [
-                np.sort(near[k])
-                for k in _in_boxes(
-                    u_sorted, v_sorted, shrink_boxes(full, o.box_shrink_x, o.box_shrink_y)
-                )
-            ]
+            shrunk = shrink_boxes(full, o.box_shrink_x, o.box_shrink_y)
+            inside = [np.sort(near[k]) for k in columns.inside(shrunk)]
             num_points = np.array([len(k) for k in inside], dtype=np.int64)
             cand = {int(i): inside[i] for i in np.flatnonzero(num_points >= o.min_points)}
             depths = [z_cam[idx] for idx in cand.values()]
@@ -242,7 +262,7 @@ class DepthRegistrar:
             in_full: list[IntArray] = []
             if len(first) > 1:
                 claim_boxes = shrink_boxes(full, 1.0 + 2.0 * o.claim_margin, 1.0)
-                in_full = [near[k] for k in _in_boxes(u_sorted, v_sorted, claim_boxes)]
+                in_full = [near[k] for k in columns.inside(claim_boxes)]
             done: list[int] = []
             claimed = np.zeros(len(p_l), dtype=bool)
             for i in sorted(first, key=lambda k: first[k][1]):
