@@ -113,6 +113,13 @@ class TrackOutput:
     """False for a track seen in this frame only (ByteTrack confirms it on its 2nd frame)"""
 
 
+def _boxes(tracks: list[Track]) -> FloatArray:
+    """(N, 4) ``Track.box`` of each track, converted together."""
+    if not tracks:
+        return np.zeros((0, 4))
+    return xyah_to_xyxy(np.array([t.mean[:4] for t in tracks]))
+
+
 def _assign(
     cost: FloatArray, max_cost: float
 ) -> tuple[list[tuple[int, int]], list[int], list[int]]:
@@ -214,7 +221,7 @@ class ByteTracker:
         unconfirmed = [t for t in self.tracks if not t.activated]
 
         # 1st association: high boxes against every confirmed track, tracked or lost.
-        pool_boxes = np.array([t.box for t in confirmed]).reshape(-1, 4)
+        pool_boxes = _boxes(confirmed)
         iou = iou_matrix(pool_boxes, b[high])
         if opts.fuse_score and len(high):
             iou = iou * s[high][None, :]
@@ -224,12 +231,12 @@ class ByteTracker:
 
         # 2nd association: low boxes against the still unmatched, previously tracked ones.
         r_tracked = [confirmed[i] for i in rest_t if confirmed[i].state == TrackState.TRACKED]
-        iou = iou_matrix(np.array([t.box for t in r_tracked]).reshape(-1, 4), b[low])
+        iou = iou_matrix(_boxes(r_tracked), b[low])
         pairs, _, _ = _assign(1.0 - iou, 1.0 - opts.match_iou_low)
         self._correct([(r_tracked[r], int(low[k])) for r, k in pairs], xyah, s)
 
         # Unconfirmed tracks (seen in one frame) take the remaining high boxes.
-        iou = iou_matrix(np.array([t.box for t in unconfirmed]).reshape(-1, 4), b[high_left])
+        iou = iou_matrix(_boxes(unconfirmed), b[high_left])
         pairs, _, rest_d = _assign(1.0 - iou, 1.0 - opts.match_iou_unconfirmed)
         self._correct([(unconfirmed[r], int(high_left[k])) for r, k in pairs], xyah, s)
         high_left = high_left[rest_d]
@@ -267,10 +274,14 @@ class ByteTracker:
             if t.state == TrackState.LOST and self.frame_id - t.last_frame > opts.track_buffer:
                 t.state = TrackState.REMOVED
         self.tracks = [t for t in self.tracks if t.state != TrackState.REMOVED]
-        return [
-            TrackOutput(t.track_id, t.box, t.det_index, t.score, t.activated)
+        out = [
+            t
             for t in self.tracks
             if t.state in (TrackState.TRACKED, TrackState.NEW) and t.det_index >= 0
+        ]
+        return [
+            TrackOutput(t.track_id, box, t.det_index, t.score, t.activated)
+            for t, box in zip(out, _boxes(out), strict=True)
         ]
 
     def _associate_xy(

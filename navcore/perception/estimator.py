@@ -236,8 +236,9 @@ class SensorsEstimator:
             return prior
         p_map = np.array([p for p, _ in predicted.values()])
         T_cam_map = invert_transform(T_map_robot @ camera.T_robot_camera)
-        uv, front = camera.project_unclipped(transform_points(T_cam_map, p_map))
-        z = transform_points(T_cam_map, p_map)[:, 2]
+        p_cam = transform_points(T_cam_map, p_map)
+        uv, front = camera.project_unclipped(p_cam)
+        z = p_cam[:, 2]
         if not front.any():
             return prior
         u, z = uv[front, 0], z[front]
