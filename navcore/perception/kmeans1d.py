@@ -220,7 +220,9 @@ def merge_close(result: KMeans1D, min_gap: float) -> tuple[IntArray, FloatArray,
     group = np.zeros(len(result.centers), dtype=np.int64)
     out_c: list[float] = []
     out_n: list[int] = []
-    for i, (c, m) in enumerate(zip(result.centers, result.counts, strict=True)):
+    # Python floats and ints (the same values as the array elements, faster to loop on).
+    centers, counts = np.asarray(result.centers).tolist(), np.asarray(result.counts).tolist()
+    for i, (c, m) in enumerate(zip(centers, counts, strict=True)):
         if out_c and (m == 0 or c - out_c[-1] < min_gap):
             total = out_n[-1] + int(m)
             if total:

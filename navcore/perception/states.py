@@ -204,9 +204,10 @@ class TrackHistory:
         tm = t.mean()
         dt = t - tm
         s = float(dt @ dt)
-        slope = (dt @ (p[:, :2] - p[:, :2].mean(axis=0))) / s
+        p_mean = p[:, :2].mean(axis=0)
+        slope = (dt @ (p[:, :2] - p_mean)) / s
         pos = np.empty(3)
-        pos[:2] = p[:, :2].mean(axis=0) + slope * (0.0 - tm)
+        pos[:2] = p_mean + slope * (0.0 - tm)
         pos[2] = float(p[:, 2].mean())
         return pos, slope, 1.0 / n + tm * tm / s, True
 
