@@ -165,24 +165,21 @@ class _ColumnIndex:
         self.bins = bins[self.order]
         self.u, self.v = uv[self.order, 0], uv[self.order, 1]
 
-    def inside(self, boxes: FloatArray) -> list[IntArray]:
-        """Indices (into ``uv``, any order) of the pixels inside each of (M, 4) boxes."""
+    def inside(self, boxes: FloatArray) -> tuple[IntArray, IntArray]:
+        """The pixels inside each of (M, 4) boxes, all boxes in one pass: (K,) indices into
+        ``uv``, box after box (in column order within a box), and (M,) how many per box."""
         b = as_boxes(boxes)
+        m = len(b)
         bad = np.isnan(b).any(axis=1)  # a NaN side holds no pixel
         edges = _column_bins(np.where(bad[:, None], 0.0, b[:, [0, 2]]), self.width)
-        lo = self.bins.searchsorted(edges[:, 0], side="left").tolist()
-        hi = self.bins.searchsorted(edges[:, 1], side="right").tolist()
-        out = []
-        for i in range(len(b)):
-            if bad[i] or hi[i] <= lo[i]:
-                out.append(np.zeros(0, dtype=np.int64))
-                continue
-            sl = slice(lo[i], hi[i])
-            u, v = self.u[sl], self.v[sl]
-            x0, y0, x1, y1 = b[i]
-            hit = (u >= x0) & (u <= x1) & (v >= y0) & (v <= y1)
-            out.append(self.order[sl][hit])
-        return out
+        lo = self.bins.searchsorted(edges[:, 0], side="left")
+        hi = self.bins.searchsorted(edges[:, 1], side="right")
+        run = np.where(bad, 0, np.maximum(hi - lo, 0))
+        box = np.repeat(np.arange(m), run)
+        pos = np.arange(len(box)) + np.repeat(lo - (np.cumsum(run) - run), run)
+        u, v, bb = self.u[pos], self.v[pos], b[box]
+        hit = (u >= bb[:, 0]) & (u <= bb[:, 2]) & (v >= bb[:, 1]) & (v <= bb[:, 3])
+        return self.order[pos[hit]], np.bincount(box[hit], minlength=m)
 
 
 class DepthRegistrar:
@@ -248,9 +245,12 @@ class DepthRegistrar:
             prior = np.full(m, np.nan) if prior_depth is None else np.asarray(prior_depth, float)
             full = self.extend_cut_boxes(b, camera)
             # Each box's points as increasing indices into p_l (the order of the points).
-            shrunk = shrink_boxes(full, o.box_shrink_x, o.box_shrink_y)
-            inside = [np.sort(near[k]) for k in columns.inside(shrunk)]
-            num_points = np.array([len(k) for k in inside], dtype=np.int64)
+            hits, num_points = columns.inside(shrink_boxes(full, o.box_shrink_x, o.box_shrink_y))
+            hits = near[hits]
+            box = np.repeat(np.arange(m), num_points)
+            hits = hits[np.lexsort((hits, box))]  # box after box, increasing within a box
+            inside = np.split(hits, np.cumsum(num_points)[:-1])
+            num_points = num_points.astype(np.int64)
             cand = {int(i): inside[i] for i in np.flatnonzero(num_points >= o.min_points)}
             depths = [z_cam[idx] for idx in cand.values()]
             first = dict(
@@ -262,7 +262,8 @@ class DepthRegistrar:
             in_full: list[IntArray] = []
             if len(first) > 1:
                 claim_boxes = shrink_boxes(full, 1.0 + 2.0 * o.claim_margin, 1.0)
-                in_full = [near[k] for k in columns.inside(claim_boxes)]
+                hits, counts = columns.inside(claim_boxes)
+                in_full = np.split(near[hits], np.cumsum(counts)[:-1])
             done: list[int] = []
             claimed = np.zeros(len(p_l), dtype=bool)
             for i in sorted(first, key=lambda k: first[k][1]):
