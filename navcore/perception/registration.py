@@ -143,7 +143,20 @@ def _pick(
         near = np.flatnonzero((counts >= o.min_points) & (gap <= o.prior_gate))
         if near.size:
             best = int(near[np.argmin(gap[near])])
-    return group[km.labels(d)] == best, float(centers[best])
+    # Members: labels (searchsorted on the increasing bounds, side "right") within the run
+    # of clusters merged into ``best``; the same as group[km.labels(d)] == best.
+    g = group.tolist()
+    first, last = g.index(best), len(g) - 1 - g[::-1].index(best)
+    d = np.asarray(d, dtype=np.float64)
+    if first > 0 and last < len(g) - 1:
+        members = (d >= km.bounds[first - 1]) & (d < km.bounds[last])
+    elif first > 0:
+        members = d >= km.bounds[first - 1]
+    elif last < len(g) - 1:
+        members = d < km.bounds[last]
+    else:
+        members = np.ones(len(d), dtype=bool)
+    return members, float(centers[best])
 
 
 def _column_bins(u: FloatArray, width: int) -> npt.NDArray[np.int16]:
