@@ -148,11 +148,13 @@ def kmeans_1d(x: FloatArray, k: int = 3, *, max_iter: int = 100) -> KMeans1D:
 
 
 def _result(best: tuple[list[float], list[int], float, int]) -> KMeans1D:
-    centers = np.asarray(best[0], dtype=np.float64)
+    c, e = best[0], best[1]
+    # On Python floats and ints: the same values as the array expressions
+    # np.diff(edges) and (centers[:-1] + centers[1:]) / 2.0, in fewer array calls.
     return KMeans1D(
-        centers=centers,
-        counts=np.diff(best[1]).astype(np.int64),
-        bounds=(centers[:-1] + centers[1:]) / 2.0,
+        centers=np.array(c, dtype=np.float64),
+        counts=np.array([b - a for a, b in itertools.pairwise(e)], dtype=np.int64),
+        bounds=np.array([(a + b) / 2.0 for a, b in itertools.pairwise(c)], dtype=np.float64),
         iterations=best[3],
     )
 

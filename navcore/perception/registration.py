@@ -279,6 +279,7 @@ class DepthRegistrar:
                 in_full = np.split(near[hits], np.cumsum(counts)[:-1])
             done: list[int] = []
             claimed = np.zeros(len(p_l), dtype=bool)
+            R_rl_T, t_rl = T_rl[:3, :3].T, T_rl[:3, 3]
             for i in sorted(first, key=lambda k: first[k][1]):
                 idx = cand[i]
                 members, d_mean = first[i]
@@ -294,7 +295,9 @@ class DepthRegistrar:
                     claimed[c[np.abs(z_cam[c] - d_mean) <= o.merge_gap]] = True
                 num_dom[i] = len(sel)
                 depth[i] = d_mean
-                p_i = transform_points(T_rl, p_l[sel]).mean(axis=0)
+                # transform_points(T_rl, p_l[sel]).mean(axis=0), in fewer array calls
+                q = p_l[sel] @ R_rl_T + t_rl
+                p_i = np.add.reduce(q, axis=0) / len(q)
                 if done:
                     gap = np.hypot(p_robot[done, 0] - p_i[0], p_robot[done, 1] - p_i[1])
                     if (gap < o.duplicate_distance).any():
