@@ -257,13 +257,18 @@ class DepthRegistrar:
             columns = _ColumnIndex(uv, camera.width)
             prior = np.full(m, np.nan) if prior_depth is None else np.asarray(prior_depth, float)
             full = self.extend_cut_boxes(b, camera)
-            # Each box's points as increasing indices into p_l (the order of the points).
-            hits, num_points = columns.inside(shrink_boxes(full, o.box_shrink_x, o.box_shrink_y))
+            # Each box's points as increasing indices into p_l (the order of the points),
+            # looked up with those of the claim boxes (below) in one pass.
+            shrunk = shrink_boxes(full, o.box_shrink_x, o.box_shrink_y)
+            claim_boxes = shrink_boxes(full, 1.0 + 2.0 * o.claim_margin, 1.0)
+            hits, counts = columns.inside(np.concatenate([shrunk, claim_boxes]))
             hits = near[hits]
+            num_points = counts[:m].astype(np.int64)
+            n_own = int(num_points.sum())
+            own, around = hits[:n_own], hits[n_own:]
             box = np.repeat(np.arange(m), num_points)
-            hits = hits[np.lexsort((hits, box))]  # box after box, increasing within a box
-            inside = np.split(hits, np.cumsum(num_points)[:-1])
-            num_points = num_points.astype(np.int64)
+            own = own[np.lexsort((own, box))]  # box after box, increasing within a box
+            inside = np.split(own, np.cumsum(num_points)[:-1])
             cand = {int(i): inside[i] for i in np.flatnonzero(num_points >= o.min_points)}
             depths = [z_cam[idx] for idx in cand.values()]
             first = dict(
@@ -274,9 +279,7 @@ class DepthRegistrar:
             # theirs, so a far box overlapping a nearer one is not given the nearer body.
             in_full: list[IntArray] = []
             if len(first) > 1:
-                claim_boxes = shrink_boxes(full, 1.0 + 2.0 * o.claim_margin, 1.0)
-                hits, counts = columns.inside(claim_boxes)
-                in_full = np.split(near[hits], np.cumsum(counts)[:-1])
+                in_full = np.split(around, np.cumsum(counts[m:])[:-1])
             done: list[int] = []
             claimed = np.zeros(len(p_l), dtype=bool)
             R_rl_T, t_rl = T_rl[:3, :3].T, T_rl[:3, 3]
