@@ -73,3 +73,24 @@ def test_merge_close_joins_a_split_surface():
     assert counts.tolist() == [60, 40]
     assert abs(centers[0] - person.mean()) < 1e-9
     assert (group[km.labels(person)] == 0).all()
+
+
+def test_many_at_once_equals_one_by_one() -> None:
+    """``kmeans_1d_many`` (one padded set-up for all boxes) gives each box's own result."""
+    from navcore.perception.kmeans1d import kmeans_1d_many
+
+    rng = np.random.default_rng(3)
+    xs = []
+    for n in (3, 4, 7, 20, 150, 600):
+        for _ in range(5):
+            centres = rng.uniform(1.0, 12.0, 3)
+            xs.append(rng.normal(centres[rng.integers(0, 3, n)], rng.uniform(0.01, 0.5)))
+    xs.append(np.array([2.0, 2.0, 2.0, 5.0]))  # ties
+    many = kmeans_1d_many(xs, 3)
+    assert len(many) == len(xs)
+    for x, m in zip(xs, many, strict=True):
+        one = kmeans_1d(x, 3)
+        np.testing.assert_array_equal(m.centers, one.centers)
+        np.testing.assert_array_equal(m.counts, one.counts)
+        np.testing.assert_array_equal(m.bounds, one.bounds)
+        np.testing.assert_array_equal(m.labels(x), one.labels(x))

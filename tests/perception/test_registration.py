@@ -164,3 +164,31 @@ def test_box_cut_at_the_image_edge_is_extended_past_it():
     err_ext = np.hypot(*(ext.p_map[0, :2] - p.position))
     err_plain = np.hypot(*(plain.p_map[0, :2] - p.position))
     assert err_ext < 0.08 and err_ext < err_plain
+
+
+def test_a_tilted_lidar_gives_the_same_positions_as_a_level_one():
+    """The general (non-level) transform path agrees with the level fast path."""
+    robot = Pose2D(1.0, 0.5, 0.3)
+    people = (person(1, 4.0, 0.8), person(2, 6.0, -0.7, elevation=0.5))
+    wall = Wall((9.0, -5.0), (9.0, 5.0))
+    people = tuple(
+        person(p.id, *robot.transform_points(np.array([p.position]))[0], elevation=p.elevation)
+        for p in people
+    )
+    pts = SyntheticScene(people, (wall,)).lidar(robot, T_RL)  # in the level LiDAR's frame
+    boxes = np.array([body_box(p, robot) for p in people])
+    level = DepthRegistrar().register(pts, T_RL, CAM, boxes, robot.matrix4())
+    a = math.radians(4.0)
+    tilt = np.eye(4)
+    tilt[:3, :3] = [
+        [math.cos(a), 0.0, math.sin(a)],
+        [0.0, 1.0, 0.0],
+        [-math.sin(a), 0.0, math.cos(a)],
+    ]
+    T_tilted = T_RL @ tilt
+    pts_tilted = transform_points(invert_transform(T_tilted) @ T_RL, pts)  # same returns
+    tilted = DepthRegistrar().register(pts_tilted, T_tilted, CAM, boxes, robot.matrix4())
+    assert level.ok.all()
+    np.testing.assert_array_equal(tilted.ok, level.ok)
+    np.testing.assert_allclose(tilted.p_map, level.p_map, atol=1e-9)
+    np.testing.assert_array_equal(tilted.num_points, level.num_points)

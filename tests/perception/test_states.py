@@ -117,3 +117,25 @@ def test_pseudo_static_track_is_held_shorter_than_a_dynamic_one():
     walk(b, 2, [3.0, 0.0], [1.0, 0.0], np.arange(6) * 0.2)
     assert [s.id for s in b.states(0.4)] == [1, 2]
     assert [s.id for s in b.states(1.0 + 0.6)] == [2]
+
+
+def test_the_fit_follows_every_new_observation() -> None:
+    """The cached line fit is recomputed when the history changes, and equals a fresh
+    history's fit on the same observations."""
+    opts = StateOptions()
+    h = TrackHistory(opts)
+    for k in range(6):
+        assert h.add(0.1 * k, np.array([0.5 * 0.1 * k, 0.0, 1.0]))
+    pos1, vel1, _, dyn1 = h.fit()
+    assert dyn1 and vel1[0] == pytest.approx(0.5, abs=1e-9)
+    pos1[0] += 100.0  # a copy: changing it leaves the cache alone
+    assert h.fit()[0][0] == pytest.approx(0.25, abs=1e-9)
+    assert h.add(0.6, np.array([0.5 * 0.6, 0.3, 1.0]))  # it starts drifting sideways
+    pos2, vel2, _, _ = h.fit()
+    fresh = TrackHistory(opts)
+    for t, p in zip(h.stamps, h.positions, strict=True):
+        fresh.add(t, p)
+    pos3, vel3, _, _ = fresh.fit()
+    assert vel2[1] > 0.0
+    np.testing.assert_array_equal(pos2, pos3)
+    np.testing.assert_array_equal(vel2, vel3)
