@@ -3,9 +3,12 @@ a TestClient from loopback, the operator token, and a private PostgreSQL cluster
 
 from __future__ import annotations
 
+import socket
+import threading
 import time
 import warnings
 from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -37,6 +40,30 @@ def wait_for(predicate: Callable[[], Any], timeout: float = 10.0, step: float = 
         if time.monotonic() > deadline:
             pytest.fail(f"condition not met within {timeout} s")
         time.sleep(step)
+
+
+@contextmanager
+def serve_on_loopback(
+    app: Any, *, sndbuf: int | None = None, timeout: float = 30.0
+) -> Iterator[int]:
+    """Run ``app`` under a real uvicorn server on a free loopback port (in a thread) and
+    yield the port; ``sndbuf`` sets the kernel send buffer that accepted sockets inherit."""
+    import uvicorn
+
+    listener = socket.socket()
+    if sndbuf is not None:
+        listener.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, sndbuf)
+    listener.bind(("127.0.0.1", 0))
+    srv = uvicorn.Server(uvicorn.Config(app, log_level="warning", ws="websockets-sansio"))
+    thread = threading.Thread(target=srv.run, kwargs={"sockets": [listener]}, daemon=True)
+    thread.start()
+    wait_for(lambda: srv.started, timeout=timeout)
+    try:
+        yield listener.getsockname()[1]
+    finally:
+        srv.should_exit = True
+        thread.join(timeout / 2)
+        listener.close()
 
 
 @pytest.fixture(scope="session")

@@ -5,38 +5,24 @@ from __future__ import annotations
 
 import json
 import socket
-import threading
 import time
 from collections.abc import Iterator
 from typing import Any
 
 import pytest
-import uvicorn
 from websockets.sync.client import connect
 
 from app.main import create_app
-from tests.app.conftest import wait_for
+from tests.app.conftest import serve_on_loopback, wait_for
 
 
 @pytest.fixture
 def server(settings: Any, nav_factory: Any) -> Iterator[tuple[Any, int]]:
     app = create_app(settings, factory=nav_factory, web_dir=None)
-    listener = socket.socket()
     # a small kernel send buffer (inherited by accepted sockets) so that a client that
     # stops reading applies back-pressure after a few frames rather than megabytes
-    listener.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, 4096)
-    listener.bind(("127.0.0.1", 0))
-    port = listener.getsockname()[1]
-    srv = uvicorn.Server(uvicorn.Config(app, log_level="warning", ws="websockets-sansio"))
-    thread = threading.Thread(target=srv.run, kwargs={"sockets": [listener]}, daemon=True)
-    thread.start()
-    wait_for(lambda: srv.started, timeout=30)
-    try:
+    with serve_on_loopback(app, sndbuf=4096) as port:
         yield app, port
-    finally:
-        srv.should_exit = True
-        thread.join(15)
-        listener.close()
 
 
 def tiny_socket(port: int) -> socket.socket:

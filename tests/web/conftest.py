@@ -11,8 +11,6 @@ from __future__ import annotations
 
 import os
 import shutil
-import socket
-import threading
 import warnings
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
@@ -101,11 +99,9 @@ class Server:
 @pytest.fixture(scope="module")
 def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
     warnings.filterwarnings("ignore", message=".*httpx.*starlette.testclient.*")
-    import uvicorn
-
     from app.core.config import Settings
     from app.main import WEB_DIR, create_app
-    from tests.app.conftest import TOKEN, wait_for
+    from tests.app.conftest import TOKEN, serve_on_loopback
 
     settings = Settings(
         DATA_DIR=tmp_path_factory.mktemp("console-data"),
@@ -118,19 +114,8 @@ def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
         VISER_ENABLED=False,
     )
     app = create_app(settings, web_dir=WEB_DIR)
-    listener = socket.socket()
-    listener.bind(("127.0.0.1", 0))
-    port = listener.getsockname()[1]
-    srv = uvicorn.Server(uvicorn.Config(app, log_level="warning", ws="websockets-sansio"))
-    thread = threading.Thread(target=srv.run, kwargs={"sockets": [listener]}, daemon=True)
-    thread.start()
-    wait_for(lambda: srv.started, timeout=60)
-    try:
+    with serve_on_loopback(app, timeout=60) as port:
         yield Server(app=app, base=f"http://127.0.0.1:{port}", token=TOKEN)
-    finally:
-        srv.should_exit = True
-        thread.join(20)
-        listener.close()
 
 
 @pytest.fixture(scope="module")
