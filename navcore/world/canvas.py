@@ -158,6 +158,22 @@ class Canvas:
         if oid is not None:
             cv2.circle(self.ids, cc, rr, oid, -1, cv2.LINE_8, SHIFT)
 
+    def open_patch(self, x0: int, y0: int, x1: int, y1: int) -> np.ndarray:
+        """An (h, w, 4) uint8 RGBA copy of the frame's pixels [x0, x1) x [y0, y1) with zero
+        coverage, to paint one billboard object into with alpha 255."""
+        patch = np.empty((y1 - y0, x1 - x0, 4), dtype=np.uint8)
+        patch[..., :3] = self.rgb[y0:y1, x0:x1]
+        patch[..., 3] = 0
+        return patch
+
+    def close_patch(self, patch: np.ndarray, x0: int, y0: int, oid: int) -> None:
+        """Put a painted patch back: its colours into the frame, and the object's id where
+        at least half of a pixel is covered (what a non-anti-aliased fill would cover)."""
+        h, w = patch.shape[:2]
+        self.rgb[y0 : y0 + h, x0 : x0 + w] = patch[..., :3]
+        np.copyto(self.ids[y0 : y0 + h, x0 : x0 + w], oid, where=patch[..., 3] >= 128)
+        self.grow(oid, x0, y0, x0 + w - 2, y0 + h - 2)
+
     def polylines(self, segments_uv: FloatArray, color: Color, width: int = 1) -> None:
         """Colour-only line segments, e.g. floor markings: (L, 2, 2) pixels."""
         if len(segments_uv):

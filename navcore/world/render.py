@@ -23,7 +23,7 @@ from navcore.errors import ConfigError
 from navcore.perception.camera import PinholeCamera, camera_mount
 from navcore.types import FloatArray, Pose2D, TruePerson
 from navcore.world.canvas import Canvas, Color
-from navcore.world.person_figure import draw_person
+from navcore.world.person_figure import Figures
 from navcore.world.prop_figures import PropFigure
 from navcore.world.scene import Scene
 from navcore.world.view import FOG, View
@@ -158,15 +158,15 @@ class Renderer:
         for prop in self.props:
             dist = float(np.linalg.norm(view.to_cam(prop.anchor)))
             items.append((dist, 1, _bind(prop.draw, canvas, view)))
-        for i, person in enumerate(people):
-            ph = float(phases[i]) if phases is not None else 0.0
-            anchor = np.array([person.position[0], person.position[1], person.elevation + 0.9])
-            dist = float(np.linalg.norm(view.to_cam(anchor)))
+        shirts = [self.shirts.get(int(p.id)) for p in people]
+        figures = Figures(
+            view, people, phases if phases is not None else [0.0] * len(people), shirts
+        )
+        for i, (person, dist) in enumerate(zip(people, figures.distance(view), strict=True)):
             # People stand on props (a ladder): draw them just after what is under them.
             if person.elevation > 0:
                 dist -= 0.3
-            shirt = self.shirts.get(int(person.id))
-            items.append((dist, 2, _bind_person(canvas, view, person, ph, shirt)))
+            items.append((dist, 2, _bind_person(canvas, figures, i)))
         items.sort(key=lambda it: (-it[0], it[1]))
         for _, _, draw in items:
             draw()
@@ -177,7 +177,5 @@ def _bind(fn: Callable[[Canvas, View], None], canvas: Canvas, view: View) -> Cal
     return lambda: fn(canvas, view)
 
 
-def _bind_person(
-    canvas: Canvas, view: View, person: TruePerson, phase: float, shirt: Color | None
-) -> Callable[[], None]:
-    return lambda: draw_person(canvas, view, person, phase, shirt)
+def _bind_person(canvas: Canvas, figures: Figures, i: int) -> Callable[[], None]:
+    return lambda: figures.draw(canvas, i)
