@@ -1,85 +1,39 @@
 """The FastAPI application: API under /api, the console (web/) at /, the nav service.
 
 The lifespan applies the migrations, marks trials a crashed server left running as
-aborted (scoring what they logged), starts the database writer, the nav service thread
-and the viser 3D view (its own port, ``app.state.viewer``; a view that fails to start is
-logged and the server runs without it), and stops them on shutdown. ``create_app`` takes the settings and, for tests, a
-``NavFactory``; ``etiquette serve`` runs it under uvicorn.
+aborted (scoring what they logged), then starts the nav side: the database writer, the
+nav loop and the viser 3D view (its own port, ``app.state.viewer``; a view that fails to
+start is logged and the server runs without it). By default they run in a child process
+(``app.nav.process``; ``app.state.service`` is then a ``NavProcess`` standing in for the
+service) so that the loop's CPU work never delays a request; with a ``NavFactory`` given
+(tests) or ``ETIQUETTE_NAV_PROCESS=false`` they run in this process. Everything stops on
+shutdown. ``etiquette serve`` runs the app under uvicorn.
 """
 
 from __future__ import annotations
 
 import logging
-from collections.abc import AsyncIterator
+from collections.abc import AsyncIterator, Callable
 from contextlib import asynccontextmanager
 from pathlib import Path
 
 from fastapi import FastAPI
 from fastapi.staticfiles import StaticFiles
+from sqlalchemy.engine import Engine
 from starlette.concurrency import run_in_threadpool
 
 from app.api.main import api_router, install_error_handlers
 from app.core.config import Settings
 from app.core.db import REPO_ROOT, abort_stale_trials, make_engine, run_migrations
-from app.nav.factory import NavFactory, SimFactory
+from app.nav.factory import NavFactory
+from app.nav.host import NavHost
 from app.nav.hub import StreamHub
-from app.nav.service import NavService, ServiceOptions
+from app.nav.process import NavProcess
 from app.storage.images import ImageStore
-from app.storage.writer import DbWriter
-from app.viewer import ViewerOptions, ViserView
 
 log = logging.getLogger(__name__)
 
 WEB_DIR = REPO_ROOT / "web"
-
-
-def service_options(settings: Settings) -> ServiceOptions:
-    return ServiceOptions(
-        scenario=settings.SCENARIO,
-        selector=settings.SELECTOR,
-        seed=settings.SEED,
-        tick_rate=settings.TICK_RATE,
-        speed=settings.SPEED,
-        late_tolerance=settings.LATE_TOLERANCE,
-        deadman=settings.DEADMAN_TIMEOUT,
-        max_speed=settings.MANUAL_MAX_SPEED,
-        max_yaw_rate=settings.MANUAL_MAX_YAW_RATE,
-    )
-
-
-def viewer_options(settings: Settings) -> ViewerOptions:
-    return ViewerOptions(
-        host=settings.HOST,
-        port=settings.VISER_PORT,
-        rate=settings.VISER_RATE,
-        token=settings.operator_token,
-        command_timeout=min(settings.COMMAND_TIMEOUT, 10.0),
-    )
-
-
-def start_viewer(service: NavService, settings: Settings) -> ViserView | None:
-    """The 3D view as a sink of ``service``; None when disabled or when it cannot start."""
-    if not settings.VISER_ENABLED:
-        return None
-    view = ViserView(service, viewer_options(settings))
-    try:
-        view.start()
-    except Exception as exc:
-        log.warning("the 3D view did not start (%s); the server runs without it", exc)
-        try:
-            view.stop()
-        except Exception:
-            log.debug("stopping a half-started 3D view failed", exc_info=True)
-        return None
-    service.add_sink(view)
-    return view
-
-
-def stop_viewer(service: NavService, view: ViserView | None) -> None:
-    if view is None:
-        return
-    service.remove_sink(view)
-    view.stop()
 
 
 def create_app(
@@ -96,39 +50,25 @@ def create_app(
         if settings.MIGRATE_ON_START:
             await run_in_threadpool(run_migrations, engine)
         await run_in_threadpool(abort_stale_trials, engine)
-        images = ImageStore(settings.DATA_DIR / "images")
-        writer = DbWriter(
-            engine,
-            images,
-            interval=settings.WRITER_INTERVAL,
-            retry=settings.WRITER_RETRY,
-            max_pending=settings.WRITER_MAX_PENDING,
-        )
-        writer.start()
         hub = StreamHub(settings.STREAM_QUEUE)
-        nav_factory = factory or SimFactory(settings.NAV_CONFIG)
-        service = NavService(nav_factory, service_options(settings), records=writer)
-        service.add_sink(hub)
-        app.state.engine, app.state.images, app.state.writer = engine, images, writer
-        app.state.hub = hub
+        app.state.engine, app.state.hub = engine, hub
+        app.state.images = ImageStore(settings.DATA_DIR / "images")
+        in_process = factory is not None or not settings.NAV_PROCESS
         try:
-            await run_in_threadpool(service.start)
+            if in_process:
+                stop = await _start_in_process(app, settings, engine, hub, factory)
+            else:
+                stop = await _start_nav_process(app, settings, engine, hub)
         except BaseException:
-            writer.stop()
             engine.dispose()
             raise
-        app.state.service = service
-        view = await run_in_threadpool(start_viewer, service, settings)
-        app.state.viewer = view
         if settings.operator_token is None:
             log.warning("no ETIQUETTE_OPERATOR_TOKEN: loopback clients may write")
         try:
             yield
         finally:
             app.state.service = app.state.viewer = None
-            await run_in_threadpool(stop_viewer, service, view)
-            await run_in_threadpool(service.stop)
-            await run_in_threadpool(writer.stop)
+            await run_in_threadpool(stop)
             engine.dispose()
 
     app = FastAPI(
@@ -148,3 +88,30 @@ def create_app(
     if web_dir is not None and (web_dir / "index.html").is_file():
         app.mount("/", StaticFiles(directory=web_dir, html=True), name="web")
     return app
+
+
+async def _start_in_process(
+    app: FastAPI, settings: Settings, engine: Engine, hub: StreamHub, factory: NavFactory | None
+) -> Callable[[], None]:
+    """The writer, nav thread and 3D view in this process (tests that reach into them)."""
+    host = NavHost(settings, engine, factory)
+    await run_in_threadpool(host.start, [hub])
+    app.state.service, app.state.writer, app.state.viewer = host.service, host.writer, host.view
+    return host.stop
+
+
+async def _start_nav_process(
+    app: FastAPI, settings: Settings, engine: Engine, hub: StreamHub
+) -> Callable[[], None]:
+    """The writer, nav service and 3D view in a child process (``app.nav.process``)."""
+
+    def on_exit(code: int | None) -> None:  # it died: score and close the trial it left
+        aborted = abort_stale_trials(engine)
+        log.error("nav process exit %s: trials %s marked aborted", code, aborted or "none")
+
+    nav = NavProcess(settings, on_exit=on_exit)
+    nav.add_sink(hub)
+    nav.spawn()  # on this (the lifespan's) thread: the child's death signal is tied to it
+    await run_in_threadpool(nav.wait_ready)
+    app.state.service, app.state.writer, app.state.viewer = nav, nav.writer, nav.viewer
+    return nav.stop

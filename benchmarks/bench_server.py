@@ -15,6 +15,11 @@ at 100 requests/s.
 
     python -m benchmarks.bench_server [--seconds 20] [--clients 20] [--rate 100]
                                       [--server-cpu 1] [--client-cpu 0]
+                                      [--mode both|process|thread]
+
+The server runs the nav loop in a child process by default; ``--mode both`` (the default)
+also measures it with the loop in the API's process, as the reference, and prints the
+ratio of the two REST p99 figures.
 
 The machine may be shared: repeat (``--repeat``), and read the medians.
 """
@@ -53,12 +58,13 @@ def free_port() -> int:
         return int(s.getsockname()[1])
 
 
-def start_server(port: int, data_dir: str, cpu: int | None) -> subprocess.Popen[bytes]:
+def start_server(port: int, data_dir: str, cpu: int | None, mode: str) -> subprocess.Popen[bytes]:
     env = {
         **os.environ,
         "ETIQUETTE_DATA_DIR": data_dir,
         "ETIQUETTE_OPERATOR_TOKEN": TOKEN,
         "ETIQUETTE_SPEED": "1",
+        "ETIQUETTE_NAV_PROCESS": "true" if mode == "process" else "false",
     }
     env.pop("DATABASE_URL", None)
     cmd = [sys.executable, "-m", "app.cli", "serve", "--scenario", SCENARIO, "--port", str(port)]
@@ -236,10 +242,10 @@ class Bench:
         return phase
 
 
-async def run(args: argparse.Namespace) -> list[Phase]:
+async def run(args: argparse.Namespace, mode: str) -> list[Phase]:
     port = free_port()
     with tempfile.TemporaryDirectory(prefix="etiquette-bench-") as data:
-        proc = start_server(port, data, args.server_cpu)
+        proc = start_server(port, data, args.server_cpu, mode)
         try:
             if args.client_cpu is not None and args.client_cpu >= 0:
                 os.sched_setaffinity(0, {args.client_cpu})
@@ -267,18 +273,29 @@ async def run(args: argparse.Namespace) -> list[Phase]:
             proc.wait(30)
 
 
+def p99_ms(phase: Phase) -> float:
+    return float(np.percentile(np.array(phase.latencies) * 1e3, 99)) if phase.latencies else 0.0
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--seconds", type=float, default=20.0, help="length of each phase")
     parser.add_argument("--clients", type=int, default=20)
     parser.add_argument("--rate", type=float, default=100.0, help="REST requests per second")
     parser.add_argument("--repeat", type=int, default=1)
+    parser.add_argument(
+        "--mode",
+        choices=("process", "thread", "both"),
+        default="both",
+        help="the nav loop in its own process (the server's default), in the API's process "
+        "(ETIQUETTE_NAV_PROCESS=false, the reference), or both in turn",
+    )
     cpus = os.cpu_count() or 1
     parser.add_argument(
         "--server-cpu",
         type=int,
         default=1 if cpus > 1 else None,
-        help="pin the server to this CPU (taskset); -1 = not pinned",
+        help="pin the server (both its processes) to this CPU (taskset); -1 = not pinned",
     )
     parser.add_argument(
         "--client-cpu",
@@ -287,29 +304,33 @@ def main() -> int:
         help="pin the load generator to this CPU; -1 = not pinned",
     )
     args = parser.parse_args()
-    results = []
+    modes = ("thread", "process") if args.mode == "both" else (args.mode,)
+    results: dict[str, list[list[Phase]]] = {m: [] for m in modes}
     for i in range(args.repeat):
-        phases = asyncio.run(run(args))
-        print(f"run {i + 1}/{args.repeat} (machine may be shared)")
-        for p in phases:
-            print(p.report())
-        results.append(phases)
-    if args.repeat > 1:
-        print("medians over runs:")
-        for k, name in enumerate(p.name for p in results[0]):
-            late = statistics.median(r[k].late_ratio for r in results)
-            line = f"  {name:<22} late {100 * late:5.2f} %"
-            lat = [
-                np.percentile(np.array(r[k].latencies) * 1e3, 99) for r in results if r[k].latencies
-            ]
-            if lat:
-                line += f", REST p99 {statistics.median(lat):5.1f} ms"
+        for mode in modes:
+            phases = asyncio.run(run(args, mode))
+            print(f"run {i + 1}/{args.repeat}, nav loop in its own {mode} (machine may be shared)")
+            for p in phases:
+                print(p.report())
+            results[mode].append(phases)
+    print("medians over runs:" if args.repeat > 1 else "summary:")
+    for mode in modes:
+        runs = results[mode]
+        for k, name in enumerate(p.name for p in runs[0]):
+            late = statistics.median(r[k].late_ratio for r in runs)
+            line = f"  {mode:<7} {name:<22} late {100 * late:5.2f} %"
+            if runs[0][k].latencies:
+                line += f", REST p99 {statistics.median(p99_ms(r[k]) for r in runs):6.1f} ms"
             print(line)
-    last = results[-1]
+    if len(modes) == 2:
+        thread = statistics.median(p99_ms(r[2]) for r in results["thread"])
+        process = statistics.median(p99_ms(r[2]) for r in results["process"])
+        print(f"REST p99 under load, thread / process: {thread / max(process, 1e-9):5.1f} x")
+    last = results[modes[-1]][-1]
     ok = last[1].late_ratio < LATE_TARGET and last[2].late_ratio < LATE_TARGET
     if last[2].latencies:
-        ok = ok and float(np.percentile(np.array(last[2].latencies) * 1e3, 99)) < P99_TARGET_MS
-    print("targets met" if ok else "targets NOT met")
+        ok = ok and p99_ms(last[2]) < P99_TARGET_MS
+    print(f"targets ({modes[-1]}) met" if ok else f"targets ({modes[-1]}) NOT met")
     return 0 if ok else 1
 
 

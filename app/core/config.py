@@ -58,6 +58,9 @@ class Settings(BaseSettings):
     MIGRATE_ON_START: bool = True
     """run ``alembic upgrade head`` in the lifespan"""
 
+    NAV_PROCESS: bool = True
+    """run the nav loop, the writer and the 3D view in a child process (false: in the API's
+    process, where the loop's CPU work delays requests under load)"""
     SCENARIO: str | None = None
     """scenario loaded at start; unset = the first one listed"""
     SELECTOR: str | None = None

@@ -48,6 +48,15 @@ class Command:
     who: str = field(default="operator", kw_only=True)
     future: Future[Any] = field(default_factory=Future, kw_only=True, repr=False)
 
+    # A command crosses to the nav process pickled: without its future (which holds a
+    # lock), and with a fresh one on the far side.
+    def __getstate__(self) -> dict[str, Any]:
+        return {k: v for k, v in self.__dict__.items() if k != "future"}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self.future = Future()
+
 
 @dataclass
 class SetGoal(Command):

@@ -134,6 +134,7 @@ class NavService:
         self._image_obj: Any = None
         self._jpeg: tuple[int, bytes] | None = None
         self._jpeg_lock = threading.Lock()
+        self._map: tuple[Any, dict[str, Any] | None] | None = None
         self._seq = 0
         self._tick_now = False
         self._ticks = 0
@@ -195,6 +196,10 @@ class NavService:
             tick_p99_ms=float(np.percentile(durations, 99) * 1e3),
         )
 
+    def counts(self) -> tuple[int, int, int]:
+        """(ticks, late ticks, skipped slots) so far."""
+        return self._ticks, self._late, self._skipped
+
     def reset_stats(self) -> None:
         self._ticks = self._late = self._skipped = 0
         self._delays.clear()
@@ -220,6 +225,16 @@ class NavService:
                     raise ValueError("JPEG encoding failed")
                 self._jpeg = (version, buf.tobytes())
             return self._jpeg
+
+    def loaded_map(self) -> dict[str, Any] | None:
+        """The loaded simulator's map (walls, props, bounds, robot size); None without one."""
+        backend, cached = self.backend, self._map
+        if cached is None or cached[0] is not backend:
+            from app.viewer.world import backend_map
+
+            cached = (backend, None if backend is None else backend_map(backend))
+            self._map = cached
+        return cached[1]
 
     @property
     def trial_id(self) -> int | None:

@@ -1,5 +1,6 @@
-"""``etiquette serve`` as a real process: migrations, the nav loop, a trial; killed with
-SIGKILL mid-trial, then restarted: what was written is kept and the trial is aborted.
+"""``etiquette serve`` as a real process: migrations, the nav loop (in its child process),
+a trial; killed with SIGKILL mid-trial (the child dies with it), then restarted: what was
+written is kept and the trial is aborted.
 A SIGTERM shuts down cleanly and ends the running trial as aborted too."""
 
 from __future__ import annotations
@@ -24,6 +25,15 @@ def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return int(s.getsockname()[1])
+
+
+def alive(pid: int) -> bool:
+    """Whether ``pid`` runs (a zombie waiting to be reaped does not count)."""
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except (FileNotFoundError, ProcessLookupError, IndexError):
+        return False
+    return state != "Z"
 
 
 class Server:
@@ -85,9 +95,12 @@ def test_serve_survives_a_crash_and_shuts_down_cleanly(tmp_path: Path) -> None:
         assert r.status_code == 201, r.text
         tid = r.json()["id"]
         wait_for(lambda: server.get(f"/api/trials/{tid}")["samples"] > 20, timeout=30)
+        nav_pid = server.get("/api/health")["nav"]["pid"]
+        assert nav_pid not in (None, server.proc.pid)  # the loop runs in a child process
         time.sleep(0.3)
     finally:
         server.stop(signal.SIGKILL)
+    wait_for(lambda: not alive(nav_pid), timeout=10)  # the child dies with the server
     # the next start marks it aborted and keeps (and scores) what was written
     server = Server(tmp_path)
     try:

@@ -10,7 +10,7 @@ from sqlmodel import SQLModel
 
 from app.api.deps import OperatorDep, ReaderDep, ServiceDep, SettingsDep
 from app.nav.commands import NotFound
-from app.viewer.world import backend_map, scenario_map
+from app.viewer.world import scenario_map
 
 router = APIRouter(prefix="/console", tags=["console"], dependencies=[ReaderDep])
 
@@ -56,9 +56,9 @@ def read_map(
 ) -> dict[str, Any]:
     """Walls, props, bounds, start, goal and robot footprint of a scenario (default: the
     loaded one, with the running simulator's bounds and robot size)."""
-    loaded, backend = service.scenario, service.backend
+    loaded = service.scenario
     if scenario is None or scenario == loaded:
-        world = backend_map(backend) if backend is not None else None
+        world = service.loaded_map()
         if world is not None:
             return world
         scenario = loaded

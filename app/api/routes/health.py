@@ -43,6 +43,8 @@ def read_health(
         database_error=error or wstats.last_error,
         nav={
             "running": service.running,
+            "pid": getattr(service, "pid", None),
+            "exitcode": getattr(service, "exitcode", None),
             **service.describe(),
             **service.stats().as_dict(),
         },
