@@ -37,7 +37,8 @@ def distance_to_obstacles(occupied: BoolArray, resolution: float) -> FloatArray:
     """
     if not occupied.any():
         return np.full(occupied.shape, np.inf, dtype=np.float32)
-    free = np.where(occupied, 0, 255).astype(np.uint8)
+    # Any non-zero pixel is "free" to OpenCV: the bool mask's bytes serve without a copy.
+    free = np.logical_not(occupied).view(np.uint8)
     d = cv2.distanceTransform(free, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
     return d * np.float32(resolution)
 

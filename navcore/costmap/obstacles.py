@@ -58,12 +58,31 @@ def obstacle_grid(
     if len(points) == 0:
         return occupied.reshape(h, w)
     p = np.asarray(points)
-    finite = np.isfinite(p).all(axis=1) if p.ndim == 2 else None
-    if finite is not None and not finite.all():
-        p = p[finite]
-    p_map = points_to_map(p, T_map_sensor)
-    z = p_map[:, 2]
-    band = (z >= floor_z + z_min) & (z <= floor_z + z_max)
-    inside = spec.flat_indices(p_map[band, 0], p_map[band, 1])
-    occupied[inside] = True
+    if p.ndim != 2 or p.shape[1] != 3:
+        raise ValueError(f"points must be (N, 3), got {p.shape}")
+    T = np.asarray(T_map_sensor, dtype=np.float64)
+    if T.shape != (4, 4) or not np.all(np.isfinite(T)):
+        raise ValueError(f"T_map_sensor must be a finite (4, 4) transform, got shape {T.shape}")
+    # Non-finite rows need no filtering: they stay non-finite through the transform, fail
+    # the height band (NaN compares False) or the grid bounds (inf), and are dropped there.
+    R = T[:3, :3].astype(np.float32)
+    t = T[:3, 3].astype(np.float32)
+    p = p.astype(np.float32, copy=False)
+    lo, hi = floor_z + z_min, floor_z + z_max
+    if R[2, 0] == 0.0 and R[2, 1] == 0.0 and R[2, 2] == 1.0:
+        # A level sensor (the usual mounting): a point's height is its z plus the mount
+        # height, exactly the matrix row's value (0 * x + 0 * y + 1 * z). Only the points
+        # in the band are transformed, by the same product as points_to_map.
+        z = p[:, 2] + t[2]
+        band = (z >= lo) & (z <= hi)
+        with np.errstate(invalid="ignore"):  # inf * 0 in a non-finite row
+            p_map = p[band] @ R.T + t
+        x, y = p_map[:, 0], p_map[:, 1]
+    else:
+        with np.errstate(invalid="ignore"):
+            p_map = p @ R.T + t
+        z = p_map[:, 2]
+        band = (z >= lo) & (z <= hi)
+        x, y = p_map[band, 0], p_map[band, 1]
+    occupied[spec.flat_indices(x, y)] = True
     return occupied.reshape(h, w)

@@ -109,3 +109,40 @@ def test_fixed_window_covers_the_bounds() -> None:
 def test_bad_transform_is_refused() -> None:
     with pytest.raises(ValueError):
         obstacle_grid(np.zeros((3, 3), dtype=np.float32), np.eye(3), SPEC)
+
+
+def reference_grid(
+    points: np.ndarray, T_map_sensor: np.ndarray, spec: GridSpec, z_min: float, z_max: float
+) -> np.ndarray:
+    """The grid by its definition: finite points, all transformed, the band kept."""
+    from navcore.costmap.obstacles import points_to_map
+
+    p = points[np.isfinite(points).all(axis=1)]
+    p_map = points_to_map(p, T_map_sensor)
+    band = (p_map[:, 2] >= z_min) & (p_map[:, 2] <= z_max)
+    occ = np.zeros(spec.shape[0] * spec.shape[1], dtype=bool)
+    occ[spec.flat_indices(p_map[band, 0], p_map[band, 1])] = True
+    return occ.reshape(spec.shape)
+
+
+@pytest.mark.parametrize("tilt", [0.0, 0.05])
+def test_grid_equals_transforming_every_finite_point(tilt: float) -> None:
+    # Level sensors take the shortcut (height from z alone, only band points moved);
+    # a tilted one the general path. Both must mark exactly the cells of the definition.
+    rng = np.random.default_rng(3)
+    T = sensor_pose()
+    c, s = np.cos(tilt), np.sin(tilt)
+    T[:3, :3] = T[:3, :3] @ np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+    pts = rng.uniform([-6, -6, -0.7], [6, 6, 2.0], (20000, 3)).astype(np.float32)
+    # points exactly on the band's edges and on cell boundaries, and non-finite rows
+    pts[:200, 2] = np.float32(0.1 - 0.5)
+    pts[200:400, 2] = np.float32(1.8 - 0.5)
+    pts[400:600, :2] = np.round(pts[400:600, :2], 1)
+    pts[600:610] = np.nan
+    pts[610:620, 0] = np.inf
+    pts[620:630, 1] = -np.inf
+    pts[630:640, 2] = np.nan
+    got = obstacle_grid(pts, T, SPEC, z_min=0.1, z_max=1.8)
+    want = reference_grid(pts, T, SPEC, 0.1, 1.8)
+    assert want.sum() > 1000
+    assert np.array_equal(got, want)
