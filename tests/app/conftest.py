@@ -163,9 +163,16 @@ def flush(client: TestClient) -> None:
     assert client.app.state.writer.wait_idle(10.0)  # type: ignore[attr-defined]
 
 
+def _sim(of: Any) -> Any:
+    """The simulator of an in-process service, or ``of`` itself (a Simulator)."""
+    backend = getattr(of, "backend", None)
+    return backend.sim if backend is not None else of
+
+
 def occupied_point(service: Any) -> tuple[float, float]:
-    """A point of the map inside an obstacle (searched on a grid of the map's bounds)."""
-    sim = service.backend.sim
+    """A point of the map inside an obstacle (searched on a grid of the map's bounds);
+    ``service``: an in-process service or a Simulator of the loaded scenario."""
+    sim = _sim(service)
     x0, x1, y0, y1 = (float(v) for v in sim.bounds)
     for x in [x0 + (x1 - x0) * i / 60 for i in range(1, 60)]:
         for y in [y0 + (y1 - y0) * j / 60 for j in range(1, 60)]:
@@ -175,8 +182,8 @@ def occupied_point(service: Any) -> tuple[float, float]:
 
 
 def free_point(service: Any) -> tuple[float, float]:
-    """A free point of the map a few metres ahead of the robot."""
-    sim = service.backend.sim
+    """A free point of the map a few metres ahead of the robot (``service`` as above)."""
+    sim = _sim(service)
     for x, y in [(4.0, 0.0), (3.0, 1.0), (3.0, -1.0), (2.0, 0.0), (5.0, 0.5)]:
         if sim.is_free((x, y), 0.6):
             return (x, y)

@@ -71,10 +71,22 @@ class Server:
     app: Any
     base: str
     token: str
+    _sim: Any = None
 
     @property
     def service(self) -> Any:
+        """The server's ``NavProcess`` (the loop runs in its child process)."""
         return self.app.state.service
+
+    @property
+    def sim(self) -> Any:
+        """A simulator of the loaded scenario in this process, for its static map."""
+        from navcore.world import Simulator
+
+        scenario = self.service.scenario
+        if self._sim is None or self._sim.scenario.name != scenario:
+            self._sim = Simulator(scenario, seed=0)
+        return self._sim
 
     @property
     def auth(self) -> dict[str, str]:

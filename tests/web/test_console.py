@@ -61,7 +61,7 @@ def navigating_to(server: Server, goal: tuple[float, float]) -> None:
 
 def far_free_goal(server: Server) -> tuple[float, float]:
     """A free point far from the robot (so that it drives for a while)."""
-    sim = server.service.backend.sim
+    sim = server.sim
     x0, x1, y0, y1 = (float(v) for v in sim.bounds)
     r = server.state()["robot"]
     best = None
@@ -164,7 +164,7 @@ def test_a_refused_goal_shows_the_reason(
 ) -> None:
     page_log.allow("/api/goals")
     page = live_page(make_page)
-    x, y = occupied_point(ready.service)
+    x, y = occupied_point(ready.sim)
     click_world(page, x, y)
     refused = message(page, "inside an obstacle", "error").inner_text()
     assert "set goal" in refused and "422" in refused
@@ -234,7 +234,7 @@ def test_the_estop_stops_the_robot(
     shots(page, "06-estop")
     # a goal is refused while e-stopped, and the console says so
     page_log.allow("/api/goals")
-    click_world(page, *free_point(ready.service))
+    click_world(page, *free_point(ready.sim))
     message(page, "set goal: conflict (409)", "error")
     page.click("#resume")
     message(page, "resumed", "ok")
