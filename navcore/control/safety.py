@@ -16,9 +16,12 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from navcore.geometry import footprint_polygon, point_polygon_distance, polygon_edges
 from navcore.types import FloatArray, Pose2D, VelocityCommand
+
+BoolArray = npt.NDArray[np.bool_]
 
 
 def _segments_distance(a: FloatArray, b: FloatArray) -> FloatArray:
@@ -47,6 +50,43 @@ def _segments_distance(a: FloatArray, b: FloatArray) -> FloatArray:
     return np.where(crossing, 0.0, d)
 
 
+def _footprints(
+    poses: FloatArray, half_length: float, half_width: float
+) -> tuple[FloatArray, FloatArray]:
+    """(P, 4) corner x and y of the footprints at (P, 3) poses (x, y, theta), counter-
+    clockwise as ``footprint_polygon`` builds them, by the same arithmetic."""
+    c = np.array([math.cos(th) for th in poses[:, 2]])[:, None]
+    s = np.array([math.sin(th) for th in poses[:, 2]])[:, None]
+    lx = np.array([half_length, half_length, -half_length, -half_length])
+    ly = np.array([-half_width, half_width, half_width, -half_width])
+    x, y = poses[:, 0:1], poses[:, 1:2]
+    return x + c * lx - s * ly, y + s * lx + c * ly
+
+
+def _point_edge_distance(
+    px: FloatArray, py: FloatArray, ax: FloatArray, ay: FloatArray, bx: FloatArray, by: FloatArray
+) -> FloatArray:
+    """Distance from points to segments a-b, broadcast (``point_segment_distance``'s
+    arithmetic, component-wise)."""
+    abx, aby = bx - ax, by - ay
+    denom = np.maximum(abx * abx + aby * aby, 1e-18)
+    t = np.clip(((px - ax) * abx + (py - ay) * aby) / denom, 0.0, 1.0)
+    dx, dy = px - (ax + t * abx), py - (ay + t * aby)
+    return np.sqrt(dx * dx + dy * dy)
+
+
+def _inside(px: FloatArray, py: FloatArray, cx: FloatArray, cy: FloatArray) -> BoolArray:
+    """(P, N) whether N points (N,) lie inside each of P quadrilaterals with corners (P, 4)
+    (even-odd rule, ``points_in_polygon``'s arithmetic)."""
+    x0, y0 = cx[:, None, :], cy[:, None, :]
+    x1, y1 = np.roll(cx, -1, axis=1)[:, None, :], np.roll(cy, -1, axis=1)[:, None, :]
+    x, y = px[None, :, None], py[None, :, None]
+    crosses = (y0 > y) != (y1 > y)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        xint = x0 + (y - y0) * (x1 - x0) / (y1 - y0)
+    return np.count_nonzero(crosses & (x < xint), axis=2) % 2 == 1
+
+
 @dataclass(frozen=True)
 class FootprintGuard:
     half_length: float = 0.55  # [m]
@@ -72,19 +112,64 @@ class FootprintGuard:
             )
         return best
 
-    def _worst(
-        self, pose: Pose2D, cmd: VelocityCommand, segs: FloatArray, ppl: FloatArray
-    ) -> float:
+    def clearances(self, poses: FloatArray, segments: FloatArray, people: FloatArray) -> FloatArray:
+        """(P,) ``clearance`` at each of (P, 3) poses (x, y, theta), all in one pass."""
+        poses = np.asarray(poses, dtype=np.float64).reshape(-1, 3)
+        cx, cy = _footprints(poses, self.half_length, self.half_width)
+        best = np.full(len(poses), math.inf)
+        # edges of each footprint: corner k to corner k + 1, (P, 4, 1)
+        ax, ay = cx[:, :, None], cy[:, :, None]
+        bx, by = np.roll(cx, -1, axis=1)[:, :, None], np.roll(cy, -1, axis=1)[:, :, None]
+        if len(segments):
+            s = np.asarray(segments, dtype=np.float64)
+            qx1, qy1, qx2, qy2 = s[:, 0, 0], s[:, 0, 1], s[:, 1, 0], s[:, 1, 1]
+
+            def cross(ox: FloatArray, oy: FloatArray, ux: FloatArray, uy: FloatArray,
+                      vx: FloatArray, vy: FloatArray) -> FloatArray:  # fmt: skip
+                return (ux - ox) * (vy - oy) - (uy - oy) * (vx - ox)
+
+            d1, d2 = cross(qx1, qy1, qx2, qy2, ax, ay), cross(qx1, qy1, qx2, qy2, bx, by)
+            d3, d4 = cross(ax, ay, bx, by, qx1, qy1), cross(ax, ay, bx, by, qx2, qy2)
+            crossing = (d1 * d2 < 0) & (d3 * d4 < 0)
+            d = np.minimum(
+                np.minimum(
+                    _point_edge_distance(ax, ay, qx1, qy1, qx2, qy2),
+                    _point_edge_distance(bx, by, qx1, qy1, qx2, qy2),
+                ),
+                np.minimum(
+                    _point_edge_distance(qx1, qy1, ax, ay, bx, by),
+                    _point_edge_distance(qx2, qy2, ax, ay, bx, by),
+                ),
+            )
+            d = np.where(crossing, 0.0, d).min(axis=(1, 2))
+            # A segment whose start lies in the footprint: touching (an endpoint on the
+            # boundary has d = 0 already).
+            best = np.where(_inside(qx1, qy1, cx, cy).any(axis=1), 0.0, d)
+        if len(people):
+            pp = np.asarray(people, dtype=np.float64)
+            px, py = pp[:, 0][None, :, None], pp[:, 1][None, :, None]
+            dp = _point_edge_distance(px, py, ax[:, None, :, 0], ay[:, None, :, 0],
+                                      bx[:, None, :, 0], by[:, None, :, 0]).min(axis=2)  # fmt: skip
+            dp = np.where(_inside(pp[:, 0], pp[:, 1], cx, cy), 0.0, dp) - self.person_radius
+            best = np.minimum(best, dp.min(axis=1))
+        return best
+
+    def _rollout(self, pose: Pose2D, cmd: VelocityCommand) -> list[tuple[float, float, float]]:
         steps = max(1, round(self.horizon / self.dt))
-        worst = math.inf
+        out = []
         x, y, th = pose.x, pose.y, pose.theta
         for _ in range(steps):
             c, s = math.cos(th), math.sin(th)
             x += (cmd.v * c - cmd.vy * s) * self.dt
             y += (cmd.v * s + cmd.vy * c) * self.dt
             th += cmd.w * self.dt
-            worst = min(worst, self.clearance(Pose2D(x, y, th), segs, ppl))
-        return worst
+            out.append((x, y, th))
+        return out
+
+    def _worst(
+        self, pose: Pose2D, cmd: VelocityCommand, segs: FloatArray, ppl: FloatArray
+    ) -> float:
+        return float(self.clearances(np.array(self._rollout(pose, cmd)), segs, ppl).min())
 
     def check(
         self,
@@ -108,9 +193,13 @@ class FootprintGuard:
             segs = segs[np.linalg.norm(mid - pose.xy, axis=1) - half < reach]
         if len(ppl):
             ppl = ppl[np.linalg.norm(ppl - pose.xy, axis=1) < reach + self.person_radius]
-        now = self.clearance(pose, segs, ppl)
-        need = min(self.margin, now)
-        if self._worst(pose, cmd, segs, ppl) >= need - 1e-9:
+        if not len(segs) and not len(ppl):
+            return cmd, False  # nothing in reach: every clearance is infinite
+        # The pose now and the command's roll-out, judged in one pass.
+        ahead = self._rollout(pose, cmd)
+        gaps = self.clearances(np.array([(pose.x, pose.y, pose.theta), *ahead]), segs, ppl)
+        need = min(self.margin, float(gaps[0]))
+        if float(gaps[1:].min()) >= need - 1e-9:
             return cmd, False
         options = (
             VelocityCommand(cmd.v, 0.0, cmd.vy),
@@ -119,7 +208,10 @@ class FootprintGuard:
         )
         if limit is not None:
             options = tuple(limit(alt) for alt in options)
-        for alt in options:
-            if self._worst(pose, alt, segs, ppl) >= need - 1e-9:
+        rollouts = [self._rollout(pose, alt) for alt in options]
+        gaps = self.clearances(np.array([q for r in rollouts for q in r]), segs, ppl)
+        steps = len(rollouts[0])
+        for k, alt in enumerate(options):
+            if float(gaps[k * steps : (k + 1) * steps].min()) >= need - 1e-9:
                 return alt, True
         return options[-1], True

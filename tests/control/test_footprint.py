@@ -97,3 +97,23 @@ def test_guard_stops_short_of_a_person():
         Pose2D(0, 0, 0), VelocityCommand(0.8, 0.0), np.zeros((0, 2, 2)), person
     )
     assert weakened and cmd.v == 0.0
+
+
+def test_batched_clearances_equal_the_clearance_of_each_pose():
+    # The guard judges all roll-out poses in one pass; each value must be exactly the
+    # single-pose clearance (segments crossing, starting inside, people inside or not).
+    guard = FootprintGuard()
+    rng = np.random.default_rng(0)
+    seen_zero = seen_person = 0
+    for i in range(400):
+        segs = rng.uniform(-1.5, 1.5, (int(rng.integers(0, 8)), 2, 2))
+        if i % 4 == 0 and len(segs):
+            segs[0, 0] = rng.uniform(-0.2, 0.2, 2)  # starts inside the footprint
+        people = rng.uniform(-1.5, 1.5, (int(rng.integers(0, 4)), 2))
+        poses = np.c_[rng.uniform(-0.5, 0.5, (4, 2)), rng.uniform(-4, 4, 4)]
+        got = guard.clearances(poses, segs, people)
+        want = [guard.clearance(Pose2D(*p), segs, people) for p in poses]
+        np.testing.assert_array_equal(got, want)
+        seen_zero += int((got == 0.0).sum())
+        seen_person += int(len(people) > 0 and not len(segs))
+    assert seen_zero > 0 and seen_person > 0
