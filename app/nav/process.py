@@ -195,7 +195,10 @@ def child_main(conn: Connection, settings: Settings, log_level: int = logging.IN
     """The nav process: a NavHost serving the parent's commands until told to stop or
     until the parent goes away."""
     _die_with_parent()
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the server; it stops us
+    # Ctrl-C and a service manager's SIGTERM reach the whole process group; the server
+    # then stops this process in order (trial aborted, writer flushed) or its death kills it
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
     logging.basicConfig(level=log_level, format="%(levelname)s:     [nav] %(name)s: %(message)s")
     from app.core.db import make_engine
     from app.nav.host import NavHost
