@@ -17,6 +17,7 @@ from dataclasses import asdict, dataclass
 
 import torch
 from torch import nn
+from torch.nn import functional as F
 
 
 @dataclass(frozen=True)
@@ -35,6 +36,22 @@ class ModelConfig:
 
     def to_dict(self) -> dict[str, float | int]:
         return asdict(self)
+
+
+def _run(seq: nn.Sequential, x: torch.Tensor) -> torch.Tensor:
+    """``seq(x)`` for a Linear/ReLU stack, calling the functional ops directly: the same
+    kernels on the same tensors, without the per-module call machinery (hooks, tracing
+    checks), which costs more than the arithmetic of this small network."""
+    for layer in seq:
+        if isinstance(layer, nn.Linear):
+            x = F.linear(x, layer.weight, layer.bias)
+        else:
+            x = torch.relu(x)
+    return x
+
+
+def _linear(layer: nn.Linear, x: torch.Tensor) -> torch.Tensor:
+    return F.linear(x, layer.weight, layer.bias)
 
 
 def _mlp(sizes: list[int], *, last_activation: bool = True) -> nn.Sequential:
@@ -82,26 +99,26 @@ class TrajectoryModel(nn.Module):
         """(B, E), (B, M, F), (B, M) bool -> (B, hidden) scene context per person."""
         c = self.config
         b, m = mask.shape
-        h = self.ego_encoder(ego)
-        nb = self.neighbour_encoder(neighbours)
+        h = _run(self.ego_encoder, ego)
+        nb = _run(self.neighbour_encoder, neighbours)
         dh = c.hidden // c.heads
-        q = self.query(h).view(b, c.heads, 1, dh)
-        k = torch.cat([self.null_key.expand(b, 1, -1), self.key(nb)], dim=1)
-        v = torch.cat([self.null_value.expand(b, 1, -1), self.value(nb)], dim=1)
+        q = _linear(self.query, h).view(b, c.heads, 1, dh)
+        k = torch.cat([self.null_key.expand(b, 1, -1), _linear(self.key, nb)], dim=1)
+        v = torch.cat([self.null_value.expand(b, 1, -1), _linear(self.value, nb)], dim=1)
         k = k.view(b, m + 1, c.heads, dh).transpose(1, 2)
         v = v.view(b, m + 1, c.heads, dh).transpose(1, 2)
         scores = (q @ k.transpose(-1, -2)) / math.sqrt(dh)  # (B, H, 1, M + 1)
         keep = torch.cat([torch.ones(b, 1, dtype=torch.bool, device=mask.device), mask], dim=1)
         scores = scores.masked_fill(~keep[:, None, None, :], float("-inf"))
         pooled = (scores.softmax(dim=-1) @ v).reshape(b, c.hidden)
-        return self.fuse(torch.cat([h, pooled], dim=-1))
+        return _run(self.fuse, torch.cat([h, pooled], dim=-1))
 
     def decode(self, context: torch.Tensor, speed: torch.Tensor, z: torch.Tensor) -> torch.Tensor:
         """(B, hidden), (B,), (B, K, latent) -> (B, K, T, 2) positions relative to now, own frame."""
         c = self.config
         b, k = z.shape[:2]
         x = torch.cat([context[:, None, :].expand(b, k, -1), z], dim=-1)
-        steps = self.decoder(x).view(b, k, c.pred_len, 2)
+        steps = _run(self.decoder, x).view(b, k, c.pred_len, 2)
         cv = torch.zeros(b, 1, c.pred_len, 2, dtype=steps.dtype, device=steps.device)
         cv[..., 0] = speed[:, None, None] * self.times
         return cv + torch.cumsum(steps, dim=2)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import re
 from pathlib import Path
 
@@ -127,3 +128,46 @@ def test_incompatible_weights_name_the_file(tmp_path: Path) -> None:
     torch.save(ckpt, wrong)
     with pytest.raises(ConfigError, match=re.escape(str(wrong))):
         load_model(wrong)
+
+
+def test_forward_equals_calling_the_modules() -> None:
+    # forward runs the Linear/ReLU stacks through the functional ops (no per-module call
+    # overhead); it must give exactly what calling the modules themselves gives.
+    model = load_model()
+    c = model.config
+    g = torch.Generator().manual_seed(5)
+    b, m = 3, 8
+    ego = torch.randn((b, c.ego_dim), generator=g)
+    nb = torch.randn((b, m, c.neighbour_dim), generator=g)
+    mask = torch.rand((b, m), generator=g) > 0.4
+    speed = torch.rand(b, generator=g)
+    z = torch.randn((b, 20, c.latent), generator=g)
+
+    def by_modules() -> torch.Tensor:
+        h = model.ego_encoder(ego)
+        n = model.neighbour_encoder(nb)
+        dh = c.hidden // c.heads
+        q = model.query(h).view(b, c.heads, 1, dh)
+        k = torch.cat([model.null_key.expand(b, 1, -1), model.key(n)], dim=1)
+        v = torch.cat([model.null_value.expand(b, 1, -1), model.value(n)], dim=1)
+        k = k.view(b, m + 1, c.heads, dh).transpose(1, 2)
+        v = v.view(b, m + 1, c.heads, dh).transpose(1, 2)
+        scores = (q @ k.transpose(-1, -2)) / math.sqrt(dh)
+        keep = torch.cat([torch.ones(b, 1, dtype=torch.bool), mask], dim=1)
+        scores = scores.masked_fill(~keep[:, None, None, :], float("-inf"))
+        pooled = (scores.softmax(dim=-1) @ v).reshape(b, c.hidden)
+        ctx = model.fuse(torch.cat([h, pooled], dim=-1))
+        x = torch.cat([ctx[:, None, :].expand(b, 20, -1), z], dim=-1)
+        steps = model.decoder(x).view(b, 20, c.pred_len, 2)
+        cv = torch.zeros(b, 1, c.pred_len, 2)
+        cv[..., 0] = speed[:, None, None] * model.times
+        return cv + torch.cumsum(steps, dim=2)
+
+    with torch.inference_mode():
+        got = model(ego, nb, mask, speed, z)
+        want = by_modules()
+    assert got.shape == (b, 20, c.pred_len, 2)
+    assert torch.equal(got, want)
+    # and with autograd (training) the same values
+    got_grad = model(ego, nb, mask, speed, z)
+    assert torch.equal(got_grad.detach(), want)
