@@ -10,8 +10,8 @@ image (one depth, at the chest).
 
 The geometry of everyone in view (joints, limb outlines, disc centres and radii, colours,
 the order of the parts) is computed in one vectorised pass per frame (``Figures``); each
-person is then painted with a handful of fills into a small RGBA patch of the frame, whose
-coverage becomes the person's pixels in the object-id image (one fill per part instead of
+person is then painted with a handful of fills (alpha 0) into a small RGBA patch of the
+frame (alpha 255), whose coverage becomes the person's pixels in the object-id image (one fill per part instead of
 one for the colour and one for the id).
 """
 
@@ -105,7 +105,7 @@ _DISC_P = np.array([_J["foot_l"], _J["foot_r"], _J["ha_l"], _J["ha_r"], _FACE, _
                     _EYE_L, _EYE_R, _NOSE])  # fmt: skip
 _DISC_R = np.array([0.055, 0.055, 0.045, 0.045, 0.1, 0.108, 0.016, 0.016, 0.022])
 _SHOE_L, _SHOE_R, _HAND_L, _HAND_R, _D_FACE, _D_HAIR, _D_EYE_L, _D_EYE_R, _D_NOSE = range(9)
-_SHOE, _MOUTH_C, _EYE_C = (35, 30, 30, 255), (150, 60, 60, 255), (25, 25, 30, 255)
+_SHOE, _MOUTH_C, _EYE_C = (35, 30, 30, 0), (150, 60, 60, 0), (25, 25, 30, 0)
 _FOG = np.array([200.0, 205.0, 210.0])
 
 
@@ -129,36 +129,52 @@ def _pose_arrays() -> tuple[dict[str, FloatArray], dict[str, FloatArray]]:
 
 
 _POSE_J, _SWING_J = _pose_arrays()
+_ACTIVITIES = ["", *_POSES]
+_ACT_INDEX = {a: i for i, a in enumerate(_ACTIVITIES)}
+_POSE_TABLE = np.stack([_POSE_J[a] for a in _ACTIVITIES])  # (A, J, 3)
+_SWING_TABLE = np.stack([_SWING_J[a] for a in _ACTIVITIES])
 
 
 def _dark(c: Color, k: float = 0.7) -> Color:
     return (int(c[0] * k), int(c[1] * k), int(c[2] * k))
 
 
-def body_points(people: Sequence[TruePerson], phases: Sequence[float]) -> FloatArray:
+def body_points(
+    people: Sequence[TruePerson], phases: Sequence[float]
+) -> tuple[FloatArray, FloatArray]:
     """(N, P, 3) map-frame points of everyone's figure: joints, torso outline, head
-    features (in the order of ``_NAMES``, ``_TORSO``, ``_HEAD``)."""
+    features (in the order of ``_NAMES``, ``_TORSO``, ``_HEAD``); and (N, 3) the middle of
+    each person (0.9 m above their feet) that orders them in the painter's list."""
     n = len(people)
-    joints = np.empty((n, _N, 3))
-    heading, scale, origin = np.empty(n), np.empty(n), np.empty((n, 3))
-    for i, p in enumerate(people):
-        act = p.activity if p.activity in _POSES else ""
-        vx, vy = float(p.velocity[0]), float(p.velocity[1])
-        if vx * vx + vy * vy > 0.05 * 0.05:
-            joints[i] = _POSE_J[act] + math.sin(phases[i]) * _SWING_J[act]
-        else:
-            joints[i] = _POSE_J[act]
-        heading[i], scale[i] = p.heading, p.height / 1.7
-        origin[i] = (p.position[0], p.position[1], p.elevation)
-    head = joints[:, _J["head"]][:, None, :] + _HEAD[None]
-    local = np.concatenate([joints, np.broadcast_to(_TORSO, (n, _NT, 3)), head], axis=1)
-    c, s = np.cos(heading)[:, None], np.sin(heading)[:, None]
-    x, y = local[..., 0], local[..., 1]
-    out = np.empty_like(local)
-    out[..., 0] = origin[:, 0, None] + c * x - s * y
-    out[..., 1] = origin[:, 1, None] + s * x + c * y
-    out[..., 2] = origin[:, 2, None] + local[..., 2] * scale[:, None]
-    return out
+    act = [_ACT_INDEX.get(p.activity, 0) for p in people]
+    vel = np.array([p.velocity for p in people], dtype=np.float64).reshape(n, 2)
+    walking = (vel * vel).sum(axis=1) > 0.05 * 0.05
+    swing = np.where(walking, np.sin(np.asarray(phases, dtype=np.float64)), 0.0)
+    joints = _POSE_TABLE[act] + swing[:, None, None] * _SWING_TABLE[act]
+    pose = np.empty((n, 5))  # x, y, elevation, heading, height scale
+    pose[:, :2] = np.array([p.position for p in people], dtype=np.float64).reshape(n, 2)
+    pose[:, 2:] = [(p.elevation, p.heading, p.height / 1.7) for p in people]
+    local = np.concatenate(
+        [joints, np.broadcast_to(_TORSO, (n, _NT, 3)), joints[:, _J["head"], None] + _HEAD],
+        axis=1,
+    )
+    c, s = np.cos(pose[:, 3]), np.sin(pose[:, 3])
+    # Per person: rotate about z by the heading, scale heights, move to the position.
+    R = np.zeros((n, 3, 3))
+    R[:, 0, 0], R[:, 0, 1], R[:, 1, 0], R[:, 1, 1], R[:, 2, 2] = c, -s, s, c, pose[:, 4]
+    middle = pose[:, :3] + np.array([0.0, 0.0, 0.9])
+    return local @ R.transpose(0, 2, 1) + pose[:, None, :3], middle
+
+
+# A limb's outline: corners about its far end then its near end, each as (along, across)
+# multiples of half its width: straight sides and octagonal (rounded) ends.
+_K = math.sqrt(0.5)
+_ALONG = np.array([0, 0, _K, 1, _K, 0, 0, -_K, -1, -_K])
+_ACROSS = np.array([1, 1, _K, 0, -_K, -1, -1, -_K, 0, _K])
+_OUTLINE_END = np.array([0, 1, 1, 1, 1, 1, 0, 0, 0, 0])
+_KEY_A = np.array([_J["hip_l"], _J["hip_r"], _J["sh_l"], _J["sh_r"]])
+_KEY_B = np.array([_J["foot_l"], _J["foot_r"], _J["ha_l"], _J["ha_r"]])
+_LIMB_W_ALL = np.append(_LIMB_W, 0.012)  # the limbs and the mouth [m]
 
 
 class Figures:
@@ -173,103 +189,87 @@ class Figures:
     ) -> None:
         self.people = people
         n = len(people)
-        self.visible = np.zeros(n, dtype=bool)
+        self.visible: list[bool] = [False] * n
+        self.distance: list[float] = []
         if n == 0:
             return
-        pc = view.to_cam(body_points(people, phases))  # (N, P, 3)
-        z = pc[..., 2]
+        points, middle = body_points(people, phases)
+        pc = view.to_cam(np.concatenate([points.reshape(-1, 3), middle]))
+        self.distance = np.linalg.norm(pc[-n:], axis=1).tolist()
+        # Pixel x and y kept apart: reductions over (N, P) are far cheaper than over (N, P, 2).
+        x, y, z = (pc[:-n, k].reshape(n, -1) for k in range(3))
         ok = z.min(axis=1) >= view.near
         zs = np.where(ok[:, None], z, 1.0)
         cam = view.cam
-        uv = np.stack([cam.fx * pc[..., 0] / zs + cam.cx, cam.fy * pc[..., 1] / zs + cam.cy], -1)
+        u, v = cam.fx * x / zs + cam.cx, cam.fy * y / zs + cam.cy
         chest = zs[:, _N : _N + _NT].mean(axis=1)
         heights = np.array([p.height for p in people])
         px = heights / 1.7 * cam.fx / chest  # pixels per metre at the chest
         # The patch each figure is painted in: its outline plus a margin, inside the image.
         pad = 0.15 * px
-        lo = uv.min(axis=1) - pad[:, None]
-        hi = uv.max(axis=1) + pad[:, None]
-        x0 = np.clip(np.floor(lo[:, 0]), 0, cam.width).astype(int)
-        y0 = np.clip(np.floor(lo[:, 1]), 0, cam.height).astype(int)
-        x1 = np.clip(np.ceil(hi[:, 0]) + 2, 0, cam.width).astype(int)
-        y1 = np.clip(np.ceil(hi[:, 1]) + 2, 0, cam.height).astype(int)
-        ok &= (x1 > x0) & (y1 > y0)
-        self.visible = ok
+        ext = np.stack(
+            [u.min(axis=1) - pad, v.min(axis=1) - pad, u.max(axis=1) + pad, v.max(axis=1) + pad],
+            axis=1,
+        )
+        ext[:, :2] = np.floor(ext[:, :2])
+        ext[:, 2:] = np.ceil(ext[:, 2:]) + 2
+        box = np.clip(ext, 0, [cam.width, cam.height, cam.width, cam.height]).astype(int)
+        ok &= (box[:, 2] > box[:, 0]) & (box[:, 3] > box[:, 1])
+        self.visible = ok.tolist()
         self.chest = chest.tolist()
         self.px = px.tolist()
-        self.box = np.stack([x0, y0, x1, y1], axis=1).tolist()
+        self.box = box.tolist()
         # Fixed-point pixels relative to each patch's corner.
-        corner = np.stack([x0, y0], axis=1)[:, None, :]
-        fix = np.clip((uv - corner) * SCALE, -1e5, 1e5)
-        # Limbs as thick segments with rounded (octagonal) ends.
-        a, b = fix[:, _LIMB_A], fix[:, _LIMB_B]  # (N, L, 2)
-        d = b - a
-        length = np.maximum(np.hypot(d[..., 0], d[..., 1]), 1e-9)
-        half = np.maximum(_LIMB_W[None] * px[:, None], 1.0) * (SCALE / 2)
-        u = d / length[..., None] * half[..., None]
-        nrm = np.stack([-u[..., 1], u[..., 0]], -1)
-        k = math.sqrt(0.5)
-        outline = [a + nrm, b + nrm, b + k * (nrm + u), b + u, b + k * (u - nrm), b - nrm]
-        outline += [a - nrm, a - k * (nrm + u), a - u, a + k * (nrm - u)]
-        self.limbs = np.round(np.stack(outline, axis=2)).astype(np.int32)  # (N, L, 10, 2)
-        # The mouth: a short horizontal bar.
-        m = fix[:, _MOUTH]
-        mw, mh = 0.02 * px * SCALE, np.maximum(0.006 * px, 0.5) * SCALE
-        self.mouth = np.round(
-            np.stack(
-                [
-                    np.stack([m[:, 0] - mw, m[:, 1] - mh], -1),
-                    np.stack([m[:, 0] + mw, m[:, 1] - mh], -1),
-                    np.stack([m[:, 0] + mw, m[:, 1] + mh], -1),
-                    np.stack([m[:, 0] - mw, m[:, 1] + mh], -1),
-                ],
-                axis=1,
-            )
-        ).astype(np.int32)  # (N, 4, 2)
-        self.disc_c = np.round(fix[:, _DISC_P]).astype(int).tolist()  # (N, D, 2)
-        self.disc_r = np.round(np.maximum(_DISC_R[None] * px[:, None], 0.5) * SCALE)
-        self.disc_r = self.disc_r.astype(int).tolist()
-        self.torso = np.round(fix[:, _N : _N + _NT]).astype(np.int32)  # (N, T, 2)
+        fu, fv = (u - box[:, :1]) * SCALE, (v - box[:, 1:2]) * SCALE
+        # Limbs and the mouth (a short horizontal bar) as thick segments with rounded ends.
+        mouth_w = (0.02 * SCALE) * px[:, None]
+        au = np.concatenate([fu[:, _LIMB_A], fu[:, _MOUTH, None] - mouth_w], axis=1)
+        bu = np.concatenate([fu[:, _LIMB_B], fu[:, _MOUTH, None] + mouth_w], axis=1)
+        av = np.concatenate([fv[:, _LIMB_A], fv[:, _MOUTH, None]], axis=1)
+        bv = np.concatenate([fv[:, _LIMB_B], fv[:, _MOUTH, None]], axis=1)
+        du, dv = bu - au, bv - av
+        half = np.maximum(_LIMB_W_ALL * px[:, None], 1.0) * (SCALE / 2)
+        k = half / np.maximum(np.sqrt(du * du + dv * dv), 1e-9)
+        du, dv = (du * k)[..., None], (dv * k)[..., None]  # half a width along the limb
+        eu = np.stack([au, bu], axis=-1)[..., _OUTLINE_END]  # (N, L + 1, 10)
+        ev = np.stack([av, bv], axis=-1)[..., _OUTLINE_END]
+        ou = eu + du * _ALONG - dv * _ACROSS
+        ov = ev + dv * _ALONG + du * _ACROSS
+        self.limbs = np.round(np.stack([ou, ov], axis=-1)).astype(np.int32)
+        disc = np.stack([fu[:, _DISC_P], fv[:, _DISC_P]], axis=-1)
+        self.disc_c = np.round(disc).astype(int).tolist()  # (N, D, 2)
+        disc_r = np.round(np.maximum(_DISC_R * px[:, None], 0.5) * SCALE)
+        self.disc_r = disc_r.astype(int).tolist()
+        torso = np.stack([fu[:, _N : _N + _NT], fv[:, _N : _N + _NT]], axis=-1)
+        self.torso = np.round(torso).astype(np.int32)  # (N, T, 2)
         # Painting order of the parts, far to near: legs, arms, torso, head.
-        zj = zs[:, :_N]
-        keys = np.stack(
-            [
-                (zj[:, _J["hip_l"]] + zj[:, _J["foot_l"]]) / 2,
-                (zj[:, _J["hip_r"]] + zj[:, _J["foot_r"]]) / 2,
-                (zj[:, _J["sh_l"]] + zj[:, _J["ha_l"]]) / 2,
-                (zj[:, _J["sh_r"]] + zj[:, _J["ha_r"]]) / 2,
-                chest,
-                zj[:, _J["head"]] - 0.01,
-            ],
+        keys = np.concatenate(
+            [(zs[:, _KEY_A] + zs[:, _KEY_B]) / 2, chest[:, None], zs[:, _J["head"], None] - 0.01],
             axis=1,
         )
         self.order = np.argsort(-keys, axis=1, kind="stable").tolist()
         zh = zs[:, _FACE : _EYE_R + 1]
-        self.face_first = (zh[:, 0] >= zh[:, 1]).tolist()  # the face is at the back
-        self.face_seen = ((zh[:, 0] < zh[:, 1]) & (px > 30)).tolist()
-        head_z = zj[:, _J["head"]] + 0.02
-        self.eyes_seen = np.stack([zh[:, 2] < head_z, zh[:, 3] < head_z], 1).tolist()
+        head_z = zs[:, _J["head"], None] + 0.02
+        flags = np.concatenate(
+            [zh[:, :1] >= zh[:, 1:2], (zh[:, :1] < zh[:, 1:2]) & (px[:, None] > 30),
+             zh[:, 2:4] < head_z], axis=1
+        ).tolist()  # fmt: skip
+        self.face_first = [f[0] for f in flags]  # the face is at the back
+        self.face_seen = [f[1] for f in flags]
+        self.eyes_seen = [f[2:] for f in flags]
         # Colours with the fog at the chest distance.
-        f = 1.0 - np.exp(-chest / view.fog) if view.fog > 0 else np.zeros(n)
-        ids = [int(p.id) for p in people]
-
-        def fogged(cols: list[Color]) -> list[Color]:
-            c = np.array(cols, dtype=np.float64) * (1.0 - f)[:, None] + _FOG * f[:, None]
-            return [(r, g, b_, 255) for r, g, b_ in np.clip(c, 0, 255).astype(int).tolist()]
-
-        self.shirt = fogged(
-            [s or SHIRTS[k % len(SHIRTS)] for s, k in zip(shirts, ids, strict=True)]
-        )
-        self.trousers = fogged([TROUSERS[k % len(TROUSERS)] for k in ids])
-        self.skin = fogged([SKIN[(k * 7 + 1) % len(SKIN)] for k in ids])
-        self.hair = fogged([HAIR[(k * 3 + 2) % len(HAIR)] for k in ids])
-
-    def distance(self, view: View) -> list[float]:
-        """Painter's distance of each person (from the camera to their middle) [m]."""
-        if not self.people:
-            return []
-        anchor = np.array([[p.position[0], p.position[1], p.elevation + 0.9] for p in self.people])
-        return np.linalg.norm(view.to_cam(anchor), axis=1).tolist()
+        f = (1.0 - np.exp(-chest / view.fog) if view.fog > 0 else np.zeros(n))[:, None, None]
+        base = [
+            [shirt or SHIRTS[k % len(SHIRTS)], TROUSERS[k % len(TROUSERS)],
+             SKIN[(k * 7 + 1) % len(SKIN)], HAIR[(k * 3 + 2) % len(HAIR)]]
+            for shirt, k in zip(shirts, (int(p.id) for p in people), strict=True)
+        ]  # fmt: skip
+        cols = np.array(base, dtype=np.float64) * (1.0 - f) + _FOG * f  # within 0..255
+        rgba = [[(r, g, b_, 0) for r, g, b_ in person] for person in cols.astype(int).tolist()]
+        self.shirt = [c[0] for c in rgba]
+        self.trousers = [c[1] for c in rgba]
+        self.skin = [c[2] for c in rgba]
+        self.hair = [c[3] for c in rgba]
 
     def draw(self, canvas: Canvas, i: int) -> None:
         """Paint person ``i`` (a billboard at their chest depth)."""
@@ -282,7 +282,7 @@ class Figures:
         limbs, dc, dr = self.limbs[i], self.disc_c[i], self.disc_r[i]
         shirt, trousers, skin = self.shirt[i], self.trousers[i], self.skin[i]
         poly, circle, aa = cv2.fillConvexPoly, cv2.circle, cv2.LINE_AA
-        small = px <= 40  # shoes and hands are sub-pixel further away
+        small = px <= 40  # shoes are sub-pixel further away
         for what in self.order[i]:
             if what < 2:
                 poly(patch, limbs[what], trousers, aa, SHIFT)
@@ -292,9 +292,6 @@ class Figures:
                 k = 2 + 2 * (what - 2)
                 poly(patch, limbs[k], shirt, aa, SHIFT)
                 poly(patch, limbs[k + 1], skin, aa, SHIFT)
-                if not small:
-                    h = _HAND_L + what - 2
-                    circle(patch, dc[h], dr[h], skin, -1, aa, SHIFT)
                 if what == 3:
                     self._held(patch, i, px)
             elif what == 4:
@@ -311,18 +308,18 @@ class Figures:
                     for e, seen in zip((_D_EYE_L, _D_EYE_R), self.eyes_seen[i], strict=True):
                         if seen:
                             circle(patch, dc[e], dr[e], _EYE_C, -1, aa, SHIFT)
-                    nose = (*_dark(skin[:3], 0.85), 255)
+                    nose = (*_dark(skin[:3], 0.85), 0)
                     circle(patch, dc[_D_NOSE], dr[_D_NOSE], nose, -1, aa, SHIFT)
-                    poly(patch, self.mouth[i], _MOUTH_C, aa, SHIFT)
+                    poly(patch, limbs[7], _MOUTH_C, aa, SHIFT)
         canvas.close_patch(patch, x0, y0, oid)
 
     def _held(self, patch: np.ndarray, i: int, px: float) -> None:
         """Small things in the right hand: a phone, a cloth."""
         activity = self.people[i].activity
         if activity == "phoning":
-            w, h, col = 0.035 * px, 0.06 * px, (20, 20, 25, 255)
+            w, h, col = 0.035 * px, 0.06 * px, (20, 20, 25, 0)
         elif activity == "wiping":
-            w, h, col = 0.07 * px, 0.07 * px, (250, 225, 70, 255)
+            w, h, col = 0.07 * px, 0.07 * px, (250, 225, 70, 0)
         else:
             return
         x, y = self.disc_c[i][_HAND_R]

@@ -78,6 +78,19 @@ class PropFigure:
         if prop.kind == "vending-machine":
             self.decor, self.decor_colors = self._vending_decor()
 
+    def hull(self, margin: float) -> FloatArray:
+        """(8, 3) corners of the prop's box grown by ``margin`` [m] (all it draws is inside)."""
+        sx, sy, sz = self.prop.size
+        hx, hy = sx / 2 + margin, sy / 2 + margin
+        return np.array(
+            [
+                self.local(x, y, z)
+                for x in (-hx, hx)
+                for y in (-hy, hy)
+                for z in (-margin, sz + margin)
+            ]
+        )
+
     def local(self, x: float, y: float, z: float) -> FloatArray:
         return self.base + x * self.fwd + y * self.left + np.array([0.0, 0.0, z])
 

@@ -14,7 +14,7 @@ their distance.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -27,7 +27,7 @@ from navcore.world.person_figure import Figures
 from navcore.world.prop_figures import PropFigure
 from navcore.world.scene import Scene
 from navcore.world.view import FOG, View
-from navcore.world.walls import panel_items, split_walls
+from navcore.world.walls import Box, WallFrame, paint_order, split_walls
 
 FLOOR_COLOR = np.array([168, 160, 150], dtype=np.float64)
 SKY_TOP, SKY_HORIZON = np.array([120, 160, 210.0]), np.array([215, 228, 240.0])
@@ -91,6 +91,7 @@ class Renderer:
         self.panels = split_walls(scene, options.panel)
         self.panel_centres = self.panels.corners.mean(axis=1)
         self.props = [PropFigure(p) for p in scene.props]
+        self.prop_hulls = np.array([p.hull(0.15) for p in self.props]).reshape(-1, 8, 3)
         self.shirts: dict[int, Color] = {
             p.id: p.shirt for p in scene.scenario.people if p.shirt is not None
         }
@@ -143,6 +144,21 @@ class Renderer:
         b2 = np.where((b[:, 2] < view.near)[:, None], a + t[:, None] * (b - a), b)
         canvas.polylines(np.stack([view.uv(a2), view.uv(b2)], axis=1), (140, 133, 124), 1)
 
+    def _prop_boxes(self, view: View) -> list[Box]:
+        """Screen boxes of the props (their boxes with a margin; the whole image for a prop
+        reaching behind the near plane)."""
+        if not self.props:
+            return []
+        pc = view.to_cam(self.prop_hulls)  # (K, 8, 3)
+        cam = view.cam
+        z = pc[..., 2].reshape(len(self.props), 8)
+        zs = np.maximum(z, view.near)
+        u = (cam.fx * pc[..., 0] / zs + cam.cx).reshape(-1, 8)
+        v = (cam.fy * pc[..., 1] / zs + cam.cy).reshape(-1, 8)
+        box = np.stack([u.min(axis=1), v.min(axis=1), u.max(axis=1), v.max(axis=1)], axis=1)
+        box[(z < view.near).any(axis=1)] = (0.0, 0.0, float(cam.width), float(cam.height))
+        return [tuple(b) for b in box.tolist()]  # type: ignore[misc]
+
     def render(
         self,
         pose: Pose2D,
@@ -153,29 +169,29 @@ class Renderer:
         view = View(self.camera, pose.matrix4(), self.options.fog)
         canvas = Canvas(self.background, self.floor_inv, self.xn, self.yn)
         self._draw_tiles(canvas, view)
-        items: list[tuple[float, int, Callable[[], None]]] = []
-        items += panel_items(self.panels, self.panel_centres, canvas, view, self.options)
-        for prop in self.props:
+        walls = WallFrame(self.panels, self.panel_centres, view, self.options)
+        # (distance, kind, ref, screen box, wall); kind 0 panel, 1 prop, 2 person.
+        items: list[tuple[float, int, int, Box, int]] = [
+            (dist, 0, p, box, walls.wall[p]) for dist, p, box in walls.items
+        ]
+        for k, (prop, box) in enumerate(zip(self.props, self._prop_boxes(view), strict=True)):
             dist = float(np.linalg.norm(view.to_cam(prop.anchor)))
-            items.append((dist, 1, _bind(prop.draw, canvas, view)))
+            items.append((dist, 1, k, box, -1))
         shirts = [self.shirts.get(int(p.id)) for p in people]
-        figures = Figures(
-            view, people, phases if phases is not None else [0.0] * len(people), shirts
-        )
-        for i, (person, dist) in enumerate(zip(people, figures.distance(view), strict=True)):
+        phases = phases if phases is not None else [0.0] * len(people)
+        figures = Figures(view, people, phases, shirts)
+        for i, (person, dist) in enumerate(zip(people, figures.distance, strict=True)):
             # People stand on props (a ladder): draw them just after what is under them.
             if person.elevation > 0:
                 dist -= 0.3
-            items.append((dist, 2, _bind_person(canvas, figures, i)))
+            box = tuple(figures.box[i]) if figures.visible[i] else (-1.0, -1.0, -1.0, -1.0)
+            items.append((dist, 2, i, box, -1))  # type: ignore[arg-type]
         items.sort(key=lambda it: (-it[0], it[1]))
-        for _, _, draw in items:
-            draw()
+        for kind, ref in paint_order([(it[1], it[2], it[3], it[4]) for it in items]):
+            if kind == 0:
+                walls.draw_group(canvas, ref, self.options)  # type: ignore[arg-type]
+            elif kind == 1:
+                self.props[ref].draw(canvas, view)  # type: ignore[index]
+            else:
+                figures.draw(canvas, ref)  # type: ignore[arg-type]
         return canvas.rgb, canvas.depth()
-
-
-def _bind(fn: Callable[[Canvas, View], None], canvas: Canvas, view: View) -> Callable[[], None]:
-    return lambda: fn(canvas, view)
-
-
-def _bind_person(canvas: Canvas, figures: Figures, i: int) -> Callable[[], None]:
-    return lambda: figures.draw(canvas, i)

@@ -1,19 +1,27 @@
 """Walls for the camera: cut into panels (so that sorting by distance orders them right
-against the people and props in front of them), with glass frames and skirting as rods,
-and turned into painter's items for one frame."""
+against the people and props in front of them), with glass frames and skirting as strips
+in the wall's plane, and painted in merged runs.
+
+Each frame projects every panel's corners and strips in one pass (``WallFrame``). The
+painter's list holds one item per visible panel; panels of one wall that follow each other
+in that list with nothing in between overlapping them on screen form a group
+(``group_panels``), and a group is painted as one polygon per run of adjacent panels (a
+wall's adjacent panels share its plane, so their union is one planar quad), with one
+skirting or frame strip per run instead of one per panel.
+"""
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+import cv2
 import numpy as np
-import numpy.typing as npt
 
 from navcore.types import FloatArray
-from navcore.world.canvas import Canvas, Color
+from navcore.world.canvas import SCALE, SHIFT, Canvas, Color
 from navcore.world.scene import Scene
 from navcore.world.view import FOG, LIGHT, View, clip_near, plane_coefficients
 
@@ -22,31 +30,47 @@ if TYPE_CHECKING:
 
 WALL_COLOR = (214, 206, 190)
 GLASS_COLOR = (150, 200, 225)
+FRAME_COLOR, STREAK_COLOR, SKIRT_COLOR = (95, 105, 115), (215, 235, 245), (120, 112, 100)
+Box = tuple[float, float, float, float]
+"""pixel bounding box (x0, y0, x1, y1)"""
+N_STRIPS = 4
+"""per panel: skirting or bottom frame, top frame, mullion, streak"""
+MERGED_STRIPS = 2
+"""the first strips run along the wall and merge across a run of panels"""
 
 
 @dataclass(frozen=True)
 class WallPanels:
-    """Walls cut into panels, with the decoration rods drawn on each (map frame)."""
+    """Walls cut into panels, with the decoration strips on each (map frame)."""
 
     corners: FloatArray
-    """(P, 4, 3) bottom-a, bottom-b, top-b, top-a [m]"""
+    """(P, 4, 3) bottom-a, bottom-b, top-b, top-a [m]; a wall's panels in order from a to b"""
     normals: FloatArray
     """(P, 3) horizontal unit normals"""
     glass: FloatArray
     """(P,) bool"""
     wall: FloatArray
     """(P,) index of the wall each panel belongs to"""
-    rods: FloatArray
-    """(P, R, 2, 3) decoration rods (glass frames, skirting) [m]"""
-    rod_width: FloatArray
-    """(P, R) [m]; 0 = no rod"""
-    rod_color: FloatArray
-    """(P, R, 3) RGB"""
+    strips: FloatArray
+    """(P, S, 4, 3) decoration strips in the wall's plane: start-bottom, end-bottom, end-top,
+    start-top [m]"""
+    strip_on: FloatArray
+    """(P, S) bool"""
+    strip_color: FloatArray
+    """(P, S, 3) RGB"""
+
+    @property
+    def centres(self) -> FloatArray:
+        return self.corners.mean(axis=1)
+
+
+def _strip(a: FloatArray, b: FloatArray, lo: FloatArray, hi: FloatArray) -> list[FloatArray]:
+    """A strip from a to b, between the offsets lo and hi across it."""
+    return [a + lo, b + lo, b + hi, a + hi]
 
 
 def split_walls(scene: Scene, panel: float) -> WallPanels:
-    corners, normals, glass, wall, rods, widths, colors = [], [], [], [], [], [], []
-    frame, streak, skirt = (95, 105, 115), (215, 235, 245), (120, 112, 100)
+    corners, normals, glass, wall, strips, on, colors = [], [], [], [], [], [], []
     up = np.array([0.0, 0.0, 1.0])
     for w, ((a, b), h, g) in enumerate(
         zip(scene.walls, scene.wall_heights, scene.wall_glass, strict=True)
@@ -55,128 +79,226 @@ def split_walls(scene: Scene, panel: float) -> WallPanels:
         s = np.linspace(0.0, 1.0, n + 1)
         pts = a[None] + s[:, None] * (b - a)[None]
         d = (b - a) / np.hypot(*(b - a))
+        d3 = np.array([d[0], d[1], 0.0])
+        normal = np.array([-d[1], d[0], 0.0])
         for i in range(n):
             c = np.array([[*pts[i], 0.0], [*pts[i + 1], 0.0], [*pts[i + 1], h], [*pts[i], h]])
             corners.append(c)
-            normals.append([-d[1], d[0], 0.0])
+            normals.append(normal)
             glass.append(g)
             wall.append(w)
             if g:
+                # Frames along the bottom and the top, a mullion at the panel's start, and a
+                # streak of light across the pane (widths as the rods they replace).
                 s0 = c[0] + 0.25 * (c[1] - c[0]) + 0.4 * up
                 s1 = c[0] + 0.6 * (c[1] - c[0]) + min(2.2, h - 0.3) * up
-                rods.append([[c[0], c[3]], [c[0], c[1]], [c[3], c[2]], [s0, s1]])
-                widths.append([0.06, 0.08, 0.06, 0.05])
-                colors.append([frame, frame, frame, streak])
+                along = (s1 - s0) / np.linalg.norm(s1 - s0)
+                across = np.cross(normal, along)
+                strips.append(
+                    [
+                        _strip(c[0], c[1], -0.04 * up, 0.04 * up),
+                        _strip(c[3], c[2], -0.03 * up, 0.03 * up),
+                        _strip(c[0], c[3], -0.03 * d3, 0.03 * d3),
+                        _strip(s0, s1, -0.025 * across, 0.025 * across),
+                    ]
+                )
+                on.append([True] * N_STRIPS)
+                colors.append([FRAME_COLOR, FRAME_COLOR, FRAME_COLOR, STREAK_COLOR])
             else:
-                z = 0.05 * up
-                rods.append([[c[0] + z, c[1] + z], [c[0], c[0]], [c[0], c[0]], [c[0], c[0]]])
-                widths.append([0.1, 0.0, 0.0, 0.0])
-                colors.append([skirt, skirt, skirt, skirt])
+                strips.append([_strip(c[0], c[1], 0.0 * up, 0.1 * up)] + [[c[0]] * 4] * 3)
+                on.append([True, False, False, False])
+                colors.append([SKIRT_COLOR] * N_STRIPS)
     return WallPanels(
         corners=np.array(corners, dtype=np.float64).reshape(-1, 4, 3),
         normals=np.array(normals, dtype=np.float64).reshape(-1, 3),
         glass=np.array(glass, dtype=bool),
         wall=np.array(wall, dtype=np.int64),
-        rods=np.array(rods, dtype=np.float64).reshape(-1, 4, 2, 3),
-        rod_width=np.array(widths, dtype=np.float64).reshape(-1, 4),
-        rod_color=np.array(colors, dtype=np.float64).reshape(-1, 4, 3),
+        strips=np.array(strips, dtype=np.float64).reshape(-1, N_STRIPS, 4, 3),
+        strip_on=np.array(on, dtype=bool).reshape(-1, N_STRIPS),
+        strip_color=np.array(colors, dtype=np.float64).reshape(-1, N_STRIPS, 3),
     )
 
 
-def clip_rods(view: View, pc: FloatArray) -> tuple[FloatArray, FloatArray, npt.NDArray[np.bool_]]:
-    """(..., 2, 3) camera-frame rods -> pixels (..., 2, 2), mean depth (...), visible (...)."""
-    a, b = pc[..., 0, :], pc[..., 1, :]
-    near = view.near
-    ok = (a[..., 2] > near) | (b[..., 2] > near)
-    dz = np.where(np.abs(b[..., 2] - a[..., 2]) > 1e-12, b[..., 2] - a[..., 2], 1e-12)
-    t = np.clip((near - a[..., 2]) / dz, 0.0, 1.0)[..., None]
-    cut = a + t * (b - a)
-    a2 = np.where((a[..., 2] < near)[..., None], cut, a)
-    b2 = np.where((b[..., 2] < near)[..., None], cut, b)
-    p = np.stack([a2, b2], axis=-2)
-    p[..., 2] = np.maximum(p[..., 2], near)
-    return view.uv(p), p[..., 2].mean(axis=-1), ok
+class WallFrame:
+    """The wall panels seen in one frame: which are in view, their painter's distances,
+    screen boxes and colours, and every corner projected once."""
 
+    def __init__(
+        self, panels: WallPanels, centres: FloatArray, view: View, options: CameraOptions
+    ) -> None:
+        P = panels
+        self.panels, self.view = P, view
+        n_p = len(P.corners)
+        self.items: list[tuple[float, int, Box]] = []
+        """(distance [m], panel, screen box) of the panels in view"""
+        self._oid: dict[int, int] = {}
+        if n_p == 0:
+            return
+        pc = view.to_cam(np.concatenate([P.corners.reshape(-1, 3), P.strips.reshape(-1, 3)]))
+        self.pc = pc
+        z = pc[: 4 * n_p, 2].reshape(n_p, 4)
+        x, y = pc[: 4 * n_p, 0].reshape(n_p, 4), pc[: 4 * n_p, 1].reshape(n_p, 4)
+        cam = view.cam
+        tan_h = (cam.width / 2.0) / cam.fx
+        tan_v = (cam.height / 2.0) / cam.fy
+        vis = (z > view.near).any(axis=1)
+        vis &= ~(x < -z * tan_h - 1e-6).all(axis=1) & ~(x > z * tan_h + 1e-6).all(axis=1)
+        vis &= ~(y < -z * tan_v - 1e-6).all(axis=1) & ~(y > z * tan_v + 1e-6).all(axis=1)
+        idx = np.flatnonzero(vis)
+        if len(idx) == 0:
+            return
+        # Every point in fixed-point pixels (valid where in front of the near plane).
+        self.front = (pc[:, 2] >= view.near).tolist()
+        zs = np.maximum(pc[:, 2], view.near)
+        uv = pc[:, :2] / zs[:, None] * np.array([cam.fx, cam.fy]) + np.array([cam.cx, cam.cy])
+        self.fix = np.round(np.clip(uv, -1e5, 1e5) * SCALE).astype(np.int32)
+        # Screen boxes: of the corners, or the whole image where a panel crosses the near
+        # plane (its projection is unbounded there).
+        u, v = uv[: 4 * n_p, 0].reshape(n_p, 4)[idx], uv[: 4 * n_p, 1].reshape(n_p, 4)[idx]
+        crossing = (z[idx] < view.near).any(axis=1)
+        box = np.stack([u.min(axis=1), v.min(axis=1), u.max(axis=1), v.max(axis=1)], axis=1)
+        box[crossing] = (0.0, 0.0, float(cam.width), float(cam.height))
+        mid = centres[idx]
+        dist = np.linalg.norm(mid - view.origin, axis=1)
+        n = P.normals[idx]
+        facing = np.sign(np.sum(n[:, :2] * (view.origin[:2] - mid[:, :2]), axis=1))
+        n = n * np.where(facing == 0, 1.0, facing)[:, None]
+        k = 0.62 + 0.38 * np.maximum(n @ LIGHT, 0.0)
+        base = np.where(P.glass[idx, None], GLASS_COLOR, WALL_COLOR) * k[:, None]
+        fog = np.zeros((len(idx), 1))
+        if options.fog > 0:
+            fog = (1.0 - np.exp(-dist / options.fog))[:, None]
+        colors = np.clip(base * (1 - fog) + FOG * fog, 0, 255).astype(int)
+        strip_col = P.strip_color[idx] * (1 - fog[..., None]) + FOG * fog[..., None]
+        self.color: dict[int, Color] = {}
+        self.strip_color: dict[int, list[Color]] = {}
+        for i, c, sc in zip(
+            idx.tolist(), colors.tolist(), strip_col.astype(int).tolist(), strict=True
+        ):
+            self.color[i] = (c[0], c[1], c[2])
+            self.strip_color[i] = [(s[0], s[1], s[2]) for s in sc]
+        self.items = list(
+            zip(dist.tolist(), idx.tolist(), [tuple(b) for b in box.tolist()], strict=True)
+        )
+        self.box: dict[int, Box] = {i: b for _, i, b in self.items}  # type: ignore[misc]
+        self.glass = P.glass.tolist()
+        self.wall = P.wall.tolist()
+        self.strip_on = P.strip_on.tolist()
+        self.n_panels = n_p
+        # One id per wall: its panels share the wall's plane.
+        self.wall_plane: dict[int, tuple[float, float, float] | None] = {}
+        for i in idx.tolist():
+            w = self.wall[i]
+            if w not in self.wall_plane:
+                self.wall_plane[w] = plane_coefficients(pc[4 * i : 4 * i + 4])
 
-def panel_items(
-    panels: WallPanels, centres: FloatArray, canvas: Canvas, view: View, options: CameraOptions
-) -> list[tuple[float, int, Callable[[], None]]]:
-    """Painter's items (distance, order, draw) for the wall panels in view; one object id
-    per wall, since its panels share the wall's plane."""
-    P = panels
-    pc = view.to_cam(P.corners)  # (P, 4, 3)
-    z = pc[..., 2]
-    tan_h = (view.cam.width / 2.0) / view.cam.fx
-    tan_v = (view.cam.height / 2.0) / view.cam.fy
-    x, y = pc[..., 0], pc[..., 1]
-    vis = (z > view.near).any(axis=1)
-    vis &= ~(x < -z * tan_h - 1e-6).all(axis=1) & ~(x > z * tan_h + 1e-6).all(axis=1)
-    vis &= ~(y < -z * tan_v - 1e-6).all(axis=1) & ~(y > z * tan_v + 1e-6).all(axis=1)
-    idx = np.flatnonzero(vis)
-    if len(idx) == 0:
-        return []
-    mid = centres[idx]
-    dist = np.linalg.norm(mid - view.origin, axis=1)
-    n = P.normals[idx]
-    facing = np.sign(np.sum(n[:, :2] * (view.origin[:2] - mid[:, :2]), axis=1))
-    n = n * np.where(facing == 0, 1.0, facing)[:, None]
-    k = 0.62 + 0.38 * np.maximum(n @ LIGHT, 0.0)
-    base = np.where(P.glass[idx, None], GLASS_COLOR, WALL_COLOR) * k[:, None]
-    fog = np.zeros((len(idx), 1))
-    if options.fog > 0:
-        fog = (1.0 - np.exp(-dist / options.fog))[:, None]
-    colors = np.clip(base * (1 - fog) + FOG * fog, 0, 255).astype(int)
-    rod_uv, rod_z, rod_ok = clip_rods(view, view.to_cam(P.rods[idx]))
-    rod_px = P.rod_width[idx] * view.cam.fx / np.maximum(rod_z, view.near)
-    rod_ok &= P.rod_width[idx] > 0
-    rod_col = np.clip(P.rod_color[idx] * (1 - fog[..., None]) + FOG * fog[..., None], 0, 255)
-    # One id per wall: its panels share the wall's plane.
-    wall_ids: dict[int, int | None] = {}
-    for w in np.unique(P.wall[idx]):
-        first = int(idx[np.flatnonzero(P.wall[idx] == w)[0]])
-        plane = plane_coefficients(pc[first])
-        wall_ids[int(w)] = canvas.new_id(plane) if plane is not None else None
-    alpha = options.glass_alpha
-    near_ok = np.asarray((z[idx] >= view.near).all(axis=1), dtype=bool)
-    uv_all = view.uv(np.where(near_ok[:, None, None], pc[idx], 1.0))
-    items = []
-    for j, i in enumerate(idx):
-        oid = wall_ids[int(P.wall[i])]
+    def _corner(self, panel: int, k: int) -> int:
+        return 4 * panel + k
+
+    def _strip_point(self, panel: int, s: int, k: int) -> int:
+        return 4 * self.n_panels + (panel * N_STRIPS + s) * 4 + k
+
+    def _fill(
+        self, canvas: Canvas, pts: list[int], color: Color, oid: int | None, alpha: float | None
+    ) -> None:
+        """Fill the convex polygon through the given projected points (clipped at the near
+        plane where needed): with the wall's id, translucent, or (oid None) colour only."""
+        if all(self.front[p] for p in pts):
+            fix = self.fix[pts]
+            if oid is None:
+                cv2.fillConvexPoly(canvas.rgb, fix, color, cv2.LINE_AA, SHIFT)
+            elif alpha is None:
+                cv2.fillConvexPoly(canvas.rgb, fix, color, cv2.LINE_8, SHIFT)  # big: no AA
+                cv2.fillConvexPoly(canvas.ids, fix, oid, cv2.LINE_8, SHIFT)
+            else:
+                canvas.blend(fix.astype(np.float64) / SCALE, color, alpha, oid)
+            return
+        clipped = clip_near(self.pc[pts], self.view.near)
+        if len(clipped) < 3:
+            return
+        uv = self.view.uv(clipped)
         if oid is None:
-            continue
-        col = (int(colors[j, 0]), int(colors[j, 1]), int(colors[j, 2]))
-        rods = [
-            (rod_uv[j, r], float(rod_px[j, r]), tuple(int(c) for c in rod_col[j, r]))
-            for r in range(rod_uv.shape[1])
-            if rod_ok[j, r]
-        ]
-        if near_ok[j]:
-            uv = uv_all[j]
-        else:
-            clipped = clip_near(pc[i], view.near)
-            if len(clipped) < 3:
-                continue
-            uv = view.uv(clipped)
-        glass = bool(P.glass[i])
-        item = _bind_panel(canvas, uv, col, oid, alpha if glass else None, rods)
-        items.append((float(dist[j]), 0, item))
-    return items
-
-
-def _bind_panel(
-    canvas: Canvas,
-    uv: FloatArray,
-    color: Color,
-    oid: int,
-    alpha: float | None,
-    rods: list[tuple[FloatArray, float, tuple[int, ...]]],
-) -> Callable[[], None]:
-    def draw() -> None:
-        if alpha is None:
-            canvas.polygon(uv, color, oid, aa=False)  # big and mostly overdrawn: no AA
+            canvas.paint(uv, color)
+        elif alpha is None:
+            canvas.polygon(uv, color, oid, track=False, aa=False)
         else:
             canvas.blend(uv, color, alpha, oid)
-        for r_uv, width, col in rods:
-            canvas.line(r_uv[0], r_uv[1], width, col, None)  # type: ignore[arg-type]
 
-    return draw
+    def draw_group(self, canvas: Canvas, panels: Sequence[int], options: CameraOptions) -> None:
+        """Paint panels of one wall (all in view), merged into runs of adjacent panels."""
+        w = self.wall[panels[0]]
+        plane = self.wall_plane.get(w)
+        if plane is None:
+            return
+        oid = self._oid.get(w)
+        if oid is None:
+            oid = self._oid[w] = canvas.new_id(plane)
+        order = sorted(panels)
+        runs: list[list[int]] = [[order[0]]]
+        for p in order[1:]:
+            if p == runs[-1][-1] + 1:
+                runs[-1].append(p)
+            else:
+                runs.append([p])
+        first = panels[0]
+        color, strip_color = self.color[first], self.strip_color[first]
+        alpha = options.glass_alpha if self.glass[first] else None
+        for run in runs:
+            i, j = run[0], run[-1]
+            b = [self.box[p] for p in run]
+            canvas.grow(
+                oid,
+                min(q[0] for q in b),
+                min(q[1] for q in b),
+                max(q[2] for q in b),
+                max(q[3] for q in b),
+            )
+            c = self._corner
+            self._fill(canvas, [c(i, 0), c(j, 1), c(j, 2), c(i, 3)], color, oid, alpha)
+            on = self.strip_on[i]
+            sp = self._strip_point
+            for s in range(N_STRIPS):
+                if not on[s]:
+                    continue
+                if s < MERGED_STRIPS:
+                    pts = [sp(i, s, 0), sp(j, s, 1), sp(j, s, 2), sp(i, s, 3)]
+                    self._fill(canvas, pts, strip_color[s], None, None)
+                else:
+                    for p in run:
+                        pts = [sp(p, s, 0), sp(p, s, 1), sp(p, s, 2), sp(p, s, 3)]
+                        self._fill(canvas, pts, strip_color[s], None, None)
+
+
+def overlaps(a: Box, b: Box) -> bool:
+    return a[0] <= b[2] and b[0] <= a[2] and a[1] <= b[3] and b[1] <= a[3]
+
+
+def paint_order(
+    entries: Sequence[tuple[int, int, Box, int]],
+) -> list[tuple[int, int | list[int]]]:
+    """Painter's slots from entries (kind, ref, screen box, wall or -1) sorted far to near:
+    (kind, ref) for each entry that is not a wall panel, and (0, panels) for a group of one
+    wall's panels, painted at the place of its farthest one. A panel joins its wall's open
+    group when nothing painted since the group's place overlaps it on screen (then moving it
+    earlier changes nothing), else it opens a new group."""
+    slots: list[tuple[int, int | list[int]]] = []
+    groups: dict[int, list] = {}  # wall -> [panels, union of the boxes painted since]
+    for kind, ref, box, wall in entries:
+        own = None
+        if wall >= 0:
+            g = groups.get(wall)
+            if g is not None and (g[1] is None or not overlaps(g[1], box)):
+                g[0].append(ref)
+            else:
+                g = groups[wall] = [[ref], None]
+                slots.append((0, g[0]))
+            own = g
+        else:
+            slots.append((kind, ref))
+        for g in groups.values():
+            if g is not own:
+                ob = g[1]
+                g[1] = box if ob is None else (
+                    min(ob[0], box[0]), min(ob[1], box[1]), max(ob[2], box[2]), max(ob[3], box[3])
+                )  # fmt: skip
+    return slots
