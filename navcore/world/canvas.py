@@ -86,6 +86,12 @@ class Canvas:
         cv2.fillConvexPoly(self.rgb, pts, color, cv2.LINE_AA if aa else cv2.LINE_8, SHIFT)
         cv2.fillConvexPoly(self.ids, pts, oid, cv2.LINE_8, SHIFT)
 
+    def fill(self, pts: np.ndarray, color: Color, oid: int) -> None:
+        """Fill a convex polygon given in fixed-point pixels (K, 2) int32 (``SHIFT`` bits),
+        anti-aliased, with its id (the caller grew the object's box)."""
+        cv2.fillConvexPoly(self.rgb, pts, color, cv2.LINE_AA, SHIFT)
+        cv2.fillConvexPoly(self.ids, pts, oid, cv2.LINE_8, SHIFT)
+
     def paint(self, uv: FloatArray, color: Color) -> None:
         """Colour only (a decoration on a surface already drawn with its id)."""
         if len(uv) >= 3:
@@ -159,19 +165,17 @@ class Canvas:
             cv2.circle(self.ids, cc, rr, oid, -1, cv2.LINE_8, SHIFT)
 
     def open_patch(self, x0: int, y0: int, x1: int, y1: int) -> np.ndarray:
-        """An (h, w, 4) uint8 RGBA copy of the frame's pixels [x0, x1) x [y0, y1) with zero
-        coverage, to paint one billboard object into with alpha 255."""
-        patch = np.empty((y1 - y0, x1 - x0, 4), dtype=np.uint8)
-        patch[..., :3] = self.rgb[y0:y1, x0:x1]
-        patch[..., 3] = 0
-        return patch
+        """An (h, w, 4) uint8 RGBA copy of the frame's pixels [x0, x1) x [y0, y1), alpha 255,
+        to paint one billboard object into with alpha 0 (alpha falls where it covers)."""
+        return cv2.cvtColor(self.rgb[y0:y1, x0:x1], cv2.COLOR_RGB2RGBA)
 
     def close_patch(self, patch: np.ndarray, x0: int, y0: int, oid: int) -> None:
         """Put a painted patch back: its colours into the frame, and the object's id where
         at least half of a pixel is covered (what a non-anti-aliased fill would cover)."""
         h, w = patch.shape[:2]
-        self.rgb[y0 : y0 + h, x0 : x0 + w] = patch[..., :3]
-        np.copyto(self.ids[y0 : y0 + h, x0 : x0 + w], oid, where=patch[..., 3] >= 128)
+        cv2.cvtColor(patch, cv2.COLOR_RGBA2RGB, dst=self.rgb[y0 : y0 + h, x0 : x0 + w])
+        covered = cv2.extractChannel(patch, 3) < 128
+        np.copyto(self.ids[y0 : y0 + h, x0 : x0 + w], oid, where=covered)
         self.grow(oid, x0, y0, x0 + w - 2, y0 + h - 2)
 
     def polylines(self, segments_uv: FloatArray, color: Color, width: int = 1) -> None:
@@ -190,11 +194,14 @@ class Canvas:
             if x1 <= x0 or y1 <= y0:
                 continue
             won = self.ids[y0:y1, x0:x1] == k + 1
+            box = inv[y0:y1, x0:x1]
             if a == 0.0 and b == 0.0:  # a billboard: one depth
-                inv[y0:y1, x0:x1][won] = c
+                np.copyto(box, np.float32(c), where=won)
                 continue
-            vals = (np.float32(a) * xn[x0:x1])[None, :] + (np.float32(b) * yn[y0:y1])[:, None]
-            vals += np.float32(c)
-            np.copyto(inv[y0:y1, x0:x1], vals, where=won)
+            vals = (np.float32(a) * xn[x0:x1] + np.float32(c))[None, :] + (
+                np.float32(b) * yn[y0:y1]
+            )[:, None]
+            # A masked copy in OpenCV: several times faster than numpy's on large boxes.
+            cv2.copyTo(vals, won.view(np.uint8), box)
         with np.errstate(divide="ignore"):
             return np.float32(1.0) / inv  # inf where nothing (inverse depth 0)

@@ -9,14 +9,16 @@ kind is a shaded box. Thin parts are billboards in the depth image, box faces pl
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+import cv2
 import numpy as np
 
 from navcore.types import FloatArray
-from navcore.world.canvas import Canvas, Color
+from navcore.world.canvas import SCALE, SHIFT, Canvas, Color
 from navcore.world.schema import PropSpec
-from navcore.world.view import clip_near, plane_coefficients
+from navcore.world.view import FOG, LIGHT, clip_near, plane_coefficients
 
 if TYPE_CHECKING:
     from navcore.world.view import View
@@ -63,6 +65,29 @@ def draw_rod(
         canvas.line(ua, ub, width * view.cam.fx / z, color, oid)
 
 
+@dataclass(frozen=True)
+class BoxFaces:
+    """A box's five faces (no bottom) in the map frame, with what does not change between
+    frames: corners, normals, centres and the Lambert factor of each face."""
+
+    corners: FloatArray
+    """(5, 4, 3) [m]"""
+    normals: FloatArray
+    """(5, 3) outward"""
+    centres: FloatArray
+    """(5, 3) [m]"""
+    names: tuple[str, ...]
+    lit: FloatArray
+    """(5,) shading factor from the light"""
+
+    @staticmethod
+    def of(faces: list[tuple[FloatArray, FloatArray, str]]) -> BoxFaces:
+        corners = np.stack([f[0] for f in faces])
+        normals = np.stack([f[1] for f in faces])
+        lit = 0.62 + 0.38 * np.maximum(normals @ LIGHT, 0.0)
+        return BoxFaces(corners, normals, corners.mean(axis=1), tuple(f[2] for f in faces), lit)
+
+
 class PropFigure:
     """A prop's box faces in the map frame and its kind-specific drawing."""
 
@@ -74,9 +99,18 @@ class PropFigure:
         sx, sy, sz = prop.size
         self.anchor = self.base + np.array([0.0, 0.0, sz / 2])
         self.color: Color = prop.color or PROP_COLORS.get(prop.kind, (170, 170, 170))
-        self.faces = self.box_faces(np.zeros(3), (sx, sy, sz))
+        self.faces = BoxFaces.of(self.box_faces(np.zeros(3), (sx, sy, sz)))
         if prop.kind == "vending-machine":
-            self.decor, self.decor_colors = self._vending_decor()
+            self.decor, decor_colors = self._vending_decor()
+            self.decor_colors = np.array(decor_colors, dtype=np.float64)
+        elif prop.kind == "ladder":
+            self._init_ladder()
+        elif prop.kind == "tripod":
+            self._init_tripod()
+        elif prop.kind == "plant":
+            pot_h = 0.35 * sz
+            self.pot = BoxFaces.of(self.box_faces(np.zeros(3), (0.7 * sx, 0.7 * sy, pot_h)))
+            self.bush = self.local(0.0, 0.0, pot_h + 0.36 * sz)
 
     def hull(self, margin: float) -> FloatArray:
         """(8, 3) corners of the prop's box grown by ``margin`` [m] (all it draws is inside)."""
@@ -114,36 +148,46 @@ class PropFigure:
             (np.array([P(hx, -hy, sz), P(hx, hy, sz), P(-hx, hy, sz), P(-hx, -hy, sz)]), up, "top"),
         ]  # fmt: skip
 
-    def draw_box(
-        self,
-        canvas: Canvas,
-        view: View,
-        faces: list[tuple[FloatArray, FloatArray, str]],
-        color: Color,
-    ) -> dict[str, int]:
+    def draw_box(self, canvas: Canvas, view: View, faces: BoxFaces, color: Color) -> dict[str, int]:
         """Paint the faces turned toward the camera; returns their ids by face name."""
-        corners = np.stack([f[0] for f in faces])
-        normals = np.stack([f[1] for f in faces])
-        centres = corners.mean(axis=1)
-        to_cam = view.origin - centres
-        front = np.sum(normals * to_cam, axis=1) > 0
-        pc = view.to_cam(corners)
-        dist = np.linalg.norm(to_cam, axis=1)
+        to_cam = view.origin - faces.centres
+        front = np.flatnonzero(np.einsum("ij,ij->i", faces.normals, to_cam) > 0)
+        if len(front) == 0:
+            return {}
+        pc = view.to_cam(faces.corners[front])  # (F, 4, 3)
+        z = pc[..., 2]
+        near = view.near
+        cam = view.cam
+        zs = np.maximum(z, near)
+        u, v = cam.fx * pc[..., 0] / zs + cam.cx, cam.fy * pc[..., 1] / zs + cam.cy
+        fix = np.round(np.clip(np.stack([u, v], axis=-1), -1e5, 1e5) * SCALE).astype(np.int32)
+        box = np.stack([u.min(axis=1), v.min(axis=1), u.max(axis=1), v.max(axis=1)], axis=1)
+        dist = np.sqrt(np.einsum("ij,ij->i", to_cam[front], to_cam[front]))
+        f = (1.0 - np.exp(-dist / view.fog))[:, None] if view.fog > 0 else np.zeros((len(front), 1))
+        shade = np.array(color, dtype=np.float64) * (faces.lit[front, None] * (1.0 - f)) + FOG * f
+        colors = np.clip(shade, 0, 255).astype(int).tolist()
+        zmin, zmax = z.min(axis=1).tolist(), z.max(axis=1).tolist()
         drawn: dict[str, int] = {}
-        for k in np.flatnonzero(front):
-            p = pc[k]
-            if p[:, 2].max() < view.near:
+        for j, k in enumerate(front.tolist()):
+            if zmax[j] < near:
                 continue
+            p = pc[j]
             plane = plane_coefficients(p)
             if plane is None:
                 continue
-            if p[:, 2].min() < view.near:
-                p = clip_near(p, view.near)
+            col = (colors[j][0], colors[j][1], colors[j][2])
+            if zmin[j] < near:
+                p = clip_near(p, near)
                 if len(p) < 3:
                     continue
-            oid = canvas.new_id(plane)
-            canvas.polygon(view.uv(p), view.shade(color, normals[k], float(dist[k])), oid)
-            drawn[faces[k][2]] = oid
+                oid = canvas.new_id(plane)
+                canvas.polygon(view.uv(p), col, oid)
+            else:
+                oid = canvas.new_id(plane)
+                x0, y0, x1, y1 = box[j].tolist()
+                if canvas.grow(oid, x0, y0, x1, y1):
+                    canvas.fill(fix[j], col, oid)
+            drawn[faces.names[k]] = oid
         return drawn
 
     def draw(self, canvas: Canvas, view: View) -> None:
@@ -197,61 +241,72 @@ class PropFigure:
         pc = view.to_cam(self.decor)
         if pc[..., 2].min() < view.near:
             return
-        uv = view.uv(pc)
+        fix = np.round(np.clip(view.uv(pc), -1e5, 1e5) * SCALE).astype(np.int32)
         dist = float(np.linalg.norm(view.origin - self.anchor))
-        for q, col in zip(uv, self.decor_colors, strict=True):
-            canvas.paint(q, view.shade(col, None, dist))
+        f = 1.0 - math.exp(-dist / view.fog) if view.fog > 0 else 0.0
+        colors = np.clip(self.decor_colors * (1.0 - f) + FOG * f, 0, 255).astype(int).tolist()
+        rgb, poly, aa = canvas.rgb, cv2.fillConvexPoly, cv2.LINE_AA
+        for q, (r, g, b) in zip(fix, colors, strict=True):
+            poly(rgb, q, (r, g, b), aa, SHIFT)
 
-    def _ladder(self, canvas: Canvas, view: View) -> None:
+    def _init_ladder(self) -> None:
         sx, sy, sz = self.prop.size
-        rail, col = 0.05, self.color
-        dark = _dark(col, 0.75)
-        dist = float(np.linalg.norm(view.origin - self.anchor))
-        oid = canvas.billboard_id(max(float(view.to_cam(self.anchor)[2]), view.near))
-        col, dark = view.shade(col, None, dist), view.shade(dark, None, dist)
+        rail = 0.05
+        rods: list[tuple[FloatArray, FloatArray, float, int]] = []  # a, b, width, 0 dark/1 lit
         # Back legs first (they are farther from a climber's side), then the stepped side.
         for y in (-sy / 2, sy / 2):
-            draw_rod(
-                canvas, view, self.local(sx / 2, y, 0), self.local(0.06, y, sz), rail, dark, oid
-            )
-        for frac in (0.45,):
-            z = frac * sz
-            xa = -sx / 2 + (sx / 2 - 0.06) * frac
-            xb = sx / 2 - (sx / 2 - 0.06) * frac
-            for y in (-sy / 2, sy / 2):
-                draw_rod(canvas, view, self.local(xa, y, z), self.local(xb, y, z), 0.02, dark, oid)
+            rods.append((self.local(sx / 2, y, 0), self.local(0.06, y, sz), rail, 0))
+        frac = 0.45
+        z = frac * sz
+        xa, xb = -sx / 2 + (sx / 2 - 0.06) * frac, sx / 2 - (sx / 2 - 0.06) * frac
         for y in (-sy / 2, sy / 2):
-            draw_rod(
-                canvas, view, self.local(-sx / 2, y, 0), self.local(-0.06, y, sz), rail, col, oid
-            )
-        steps = int((sz - 0.15) / 0.28)
-        for k in range(1, steps + 1):
+            rods.append((self.local(xa, y, z), self.local(xb, y, z), 0.02, 0))
+        for y in (-sy / 2, sy / 2):
+            rods.append((self.local(-sx / 2, y, 0), self.local(-0.06, y, sz), rail, 1))
+        for k in range(1, int((sz - 0.15) / 0.28) + 1):
             z = 0.28 * k
             xs = -sx / 2 + (sx / 2 - 0.06) * z / sz
-            draw_rod(
-                canvas, view, self.local(xs, -sy / 2, z), self.local(xs, sy / 2, z), 0.045, col, oid
-            )
-        top = self.box_faces(np.array([0.0, 0.0, sz - 0.07]), (0.22, sy + 0.04, 0.07))
-        self.draw_box(canvas, view, top, (90, 95, 105))
+            rods.append((self.local(xs, -sy / 2, z), self.local(xs, sy / 2, z), 0.045, 1))
+        self.rods = np.array([[a, b] for a, b, _, _ in rods])
+        self.rod_width = np.array([w for _, _, w, _ in rods])
+        self.rod_lit = [lit for _, _, _, lit in rods]
+        self.top = BoxFaces.of(
+            self.box_faces(np.array([0.0, 0.0, sz - 0.07]), (0.22, sy + 0.04, 0.07))
+        )
 
-    def _tripod(self, canvas: Canvas, view: View) -> None:
+    def _ladder(self, canvas: Canvas, view: View) -> None:
+        dist = float(np.linalg.norm(view.origin - self.anchor))
+        oid = canvas.billboard_id(max(float(view.to_cam(self.anchor)[2]), view.near))
+        col, dark = (
+            view.shade(self.color, None, dist),
+            view.shade(_dark(self.color, 0.75), None, dist),
+        )
+        colors = [col if lit else dark for lit in self.rod_lit]
+        draw_rods(canvas, view, self.rods, self.rod_width, colors, oid)
+        self.draw_box(canvas, view, self.top, (90, 95, 105))
+
+    def _init_tripod(self) -> None:
         sx, sy, sz = self.prop.size
         head = sz - 0.16
-        oid = canvas.billboard_id(max(float(view.to_cam(self.anchor)[2]), view.near))
         r = min(sx, sy) / 2
-        legs = []
-        for ang in (math.radians(a) for a in (0.0, 120.0, 240.0)):
-            foot = self.local(-r * math.cos(ang), r * math.sin(ang), 0.0)
-            legs.append((float(np.linalg.norm(view.origin - foot)), foot))
-        legs.sort(key=lambda t: -t[0])
-        apex = self.local(0.0, 0.0, head - 0.05)
-        for _, foot in legs:
-            draw_rod(canvas, view, apex, foot, 0.03, (40, 40, 44), oid)
-        draw_rod(canvas, view, apex, self.local(0, 0, head), 0.035, (60, 60, 64), oid)
-        body = self.box_faces(np.array([-0.02, 0.0, head]), (0.13, 0.16, 0.11))
-        self.draw_box(canvas, view, body, (35, 35, 38))
+        self.feet = [
+            self.local(-r * math.cos(ang), r * math.sin(ang), 0.0)
+            for ang in (math.radians(a) for a in (0.0, 120.0, 240.0))
+        ]
+        self.apex = self.local(0.0, 0.0, head - 0.05)
+        self.mast = self.local(0, 0, head)
+        self.body = BoxFaces.of(self.box_faces(np.array([-0.02, 0.0, head]), (0.13, 0.16, 0.11)))
+        self.lens = (self.local(0.045, 0, head + 0.055), self.local(0.13, 0, head + 0.055))
+
+    def _tripod(self, canvas: Canvas, view: View) -> None:
+        oid = canvas.billboard_id(max(float(view.to_cam(self.anchor)[2]), view.near))
+        feet = sorted(self.feet, key=lambda f: -float(np.linalg.norm(view.origin - f)))
+        rods = np.array([[self.apex, f] for f in feet] + [[self.apex, self.mast]])
+        widths = np.array([0.03, 0.03, 0.03, 0.035])
+        draw_rods(canvas, view, rods, widths, [(40, 40, 44)] * 3 + [(60, 60, 64)], oid)
+        self.draw_box(canvas, view, self.body, (35, 35, 38))
         # The lens points along the prop's front (at whoever is being photographed).
-        lens_a, lens_b = self.local(0.045, 0, head + 0.055), self.local(0.13, 0, head + 0.055)
+        lens_a, lens_b = self.lens
         draw_rod(canvas, view, lens_a, lens_b, 0.08, (20, 20, 22), oid)
         seg = _segment(view, lens_b, lens_b)
         if seg is not None and float(np.dot(self.fwd, view.origin - lens_b)) > 0:
@@ -259,22 +314,73 @@ class PropFigure:
 
     def _plant(self, canvas: Canvas, view: View) -> None:
         """A pot with a round bush of leaves on it."""
-        sx, sy, sz = self.prop.size
-        pot_h = 0.35 * sz
-        pot = self.box_faces(np.zeros(3), (0.7 * sx, 0.7 * sy, pot_h))
-        self.draw_box(canvas, view, pot, (170, 95, 60))
-        centre = self.local(0.0, 0.0, pot_h + 0.36 * sz)
+        sx, sy, _ = self.prop.size
+        self.draw_box(canvas, view, self.pot, (170, 95, 60))
+        centre = self.bush
         pc = view.to_cam(centre[None])[0]
         if pc[2] < view.near:
             return
-        uv = view.uv(pc[None])[0]
-        px = view.cam.fx / pc[2]
+        cam = view.cam
+        px = cam.fx / pc[2]
+        u, v = cam.fx * pc[0] / pc[2] + cam.cx, cam.fy * pc[1] / pc[2] + cam.cy
         dist = float(np.linalg.norm(view.origin - centre))
-        oid = canvas.billboard_id(float(pc[2]))
         r = 0.5 * max(sx, sy) * px
-        for (dx, dy, k), col in zip(
-            ((0.0, 0.15, 1.0), (-0.45, -0.1, 0.75), (0.45, -0.05, 0.75), (0.0, -0.45, 0.8)),
-            ((50, 125, 55), (40, 110, 45), (60, 140, 60), (70, 150, 65)),
-            strict=True,
-        ):
-            canvas.circle((uv[0] + dx * r, uv[1] - dy * r), k * r, view.shade(col, None, dist), oid)
+        discs = [(u + dx * r, v - dy * r, k * r) for dx, dy, k in _BUSH]
+        x0 = max(int(min(x - k for x, _, k in discs)) - 1, 0)
+        y0 = max(int(min(y - k for _, y, k in discs)) - 1, 0)
+        x1 = min(int(max(x + k for x, _, k in discs)) + 2, cam.width)
+        y1 = min(int(max(y + k for _, y, k in discs)) + 2, cam.height)
+        if x1 <= x0 or y1 <= y0:
+            return
+        oid = canvas.billboard_id(float(pc[2]))
+        patch = canvas.open_patch(x0, y0, x1, y1)
+        for (x, y, k), col in zip(discs, _BUSH_COLORS, strict=True):
+            r, g, b = view.shade(col, None, dist)
+            c = (round((x - x0) * SCALE), round((y - y0) * SCALE))
+            cv2.circle(patch, c, round(max(k, 0.5) * SCALE), (r, g, b, 0), -1, cv2.LINE_AA, SHIFT)
+        canvas.close_patch(patch, x0, y0, oid)
+
+
+_BUSH = ((0.0, 0.15, 1.0), (-0.45, -0.1, 0.75), (0.45, -0.05, 0.75), (0.0, -0.45, 0.8))
+_BUSH_COLORS = ((50, 125, 55), (40, 110, 45), (60, 140, 60), (70, 150, 65))
+
+
+def draw_rods(
+    canvas: Canvas,
+    view: View,
+    rods: FloatArray,
+    widths: FloatArray,
+    colors: list[Color],
+    oid: int,
+) -> None:
+    """Rods (R, 2, 3) map frame of ``widths`` (R,) [m], one billboard object, painted in
+    order into one patch of the frame (clipped at the near plane)."""
+    pc = view.to_cam(rods)
+    a, b = pc[:, 0], pc[:, 1]
+    near = view.near
+    za, zb = a[:, 2:], b[:, 2:]
+    dz = np.where(zb != za, zb - za, 1.0)
+    a = np.where(za < near, a + (near - za) / dz * (b - a), a)
+    b = np.where(zb < near, b + (near - zb) / dz * (a - b), b)
+    keep = ((za >= near) | (zb >= near))[:, 0]
+    if not keep.any():
+        return
+    cam = view.cam
+    ends = np.stack([a, b], axis=1)[keep]  # (K, 2, 3)
+    z = np.maximum(ends[..., 2], near)
+    u = np.clip(cam.fx * ends[..., 0] / z + cam.cx, -1e5, 1e5)
+    v = np.clip(cam.fy * ends[..., 1] / z + cam.cy, -1e5, 1e5)
+    thick = np.maximum(np.round(widths[keep] * cam.fx / z.mean(axis=1)), 1).astype(int)
+    pad = float(thick.max()) / 2 + 1
+    x0, y0 = max(int(u.min() - pad), 0), max(int(v.min() - pad), 0)
+    x1, y1 = min(int(u.max() + pad) + 2, cam.width), min(int(v.max() + pad) + 2, cam.height)
+    if x1 <= x0 or y1 <= y0:
+        return
+    fu = np.round((u - x0) * SCALE).astype(int).tolist()
+    fv = np.round((v - y0) * SCALE).astype(int).tolist()
+    patch = canvas.open_patch(x0, y0, x1, y1)
+    line, aa = cv2.line, cv2.LINE_AA
+    cols = [c for c, k in zip(colors, keep.tolist(), strict=True) if k]
+    for (ua, ub), (va, vb), t, (r, g, bl) in zip(fu, fv, thick.tolist(), cols, strict=True):
+        line(patch, (ua, va), (ub, vb), (r, g, bl, 0), t, aa, SHIFT)
+    canvas.close_patch(patch, x0, y0, oid)
