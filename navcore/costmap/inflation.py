@@ -40,6 +40,11 @@ def distance_to_obstacles(occupied: BoolArray, resolution: float) -> FloatArray:
     # Any non-zero pixel is "free" to OpenCV: the bool mask's bytes serve without a copy.
     free = np.logical_not(occupied).view(np.uint8)
     d = cv2.distanceTransform(free, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    # OpenCV's result can be off by a few float32 ulps, differently from call to call (seen
+    # with one CPU), which made the inflation cost vary between runs on the same cloud.
+    # A distance between cell centres is the root of a whole number of cells squared:
+    # rounding the square restores the exact, repeatable value.
+    d = np.sqrt(np.rint(d * d))
     return d * np.float32(resolution)
 
 

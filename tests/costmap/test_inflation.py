@@ -56,3 +56,16 @@ def test_invalid_radii_are_refused() -> None:
         inflation_cost(d, lethal_radius=1.0, inflation_radius=0.5)
     with pytest.raises(ValueError):
         inflation_cost(d, peak=1.0)
+
+
+def test_distance_is_the_exact_cell_centre_distance_on_every_call() -> None:
+    # Every value is the float32 root of a whole number of cells squared, times the
+    # resolution, and repeated calls on the same grid agree to the bit.
+    rng = np.random.default_rng(1)
+    occ = rng.random((120, 150)) < 0.01
+    exact = ndimage.distance_transform_edt(~occ)  # float64, exact
+    want = exact.astype(np.float32) * np.float32(0.1)
+    first = distance_to_obstacles(occ, 0.1)
+    np.testing.assert_array_equal(first, want)
+    for _ in range(10):
+        np.testing.assert_array_equal(distance_to_obstacles(occ.copy(), 0.1), first)
