@@ -6,6 +6,13 @@ answer that has come in, or ask for one (asynchronously, at most one in flight) 
 the candidate closest to the reference path with the ORCA controller. Every stage's
 output goes into the returned ``TickResult``.
 
+People's predictions and the full costmap (inflation, prediction layer) are made on the
+ticks that plan, and at the planning rate while the stack does not plan (for display);
+``TickResult.costmap_changed`` says when. The planner is their only reader: the controller
+reads the obstacle layer, which is made from every tick's point cloud. The predictor's
+``skip`` keeps its random sample sequence that of predicting every tick, so the robot moves
+exactly as with ``predict_every_tick``.
+
 The reference path is the latest choice (by the selector, the fallback, or an operator);
 after each replan the stack follows the current candidate closest to it, so a choice made
 on an older candidate set keeps its meaning (the paper's retrieval step).
@@ -63,7 +70,11 @@ def _stage_registries() -> dict[str, Any]:
 class NavStack:
     """The navigation loop; not thread-safe (one thread ticks it)."""
 
-    def __init__(self, config: Mapping[str, Any]) -> None:
+    def __init__(self, config: Mapping[str, Any], *, predict_every_tick: bool = False) -> None:
+        """``predict_every_tick``: predict people and rebuild the whole costmap on every
+        tick instead of at the planning rate (module docstring); the robot's motion is the
+        same either way, only the published predictions and costmap are fresher."""
+        self.predict_every_tick = predict_every_tick
         self.config = dict(config)
         self.options: StackOptions = make_options(
             StackOptions, self.config.get("stack", {}), where="stack"
@@ -99,12 +110,14 @@ class NavStack:
         config: str | Path | Mapping[str, Any] | None = None,
         *,
         selector: str | Mapping[str, Any] | None = None,
+        predict_every_tick: bool = False,
         **sections: Any,
     ) -> NavStack:
         """Build from a config file or mapping merged over the defaults.
 
         ``selector`` replaces the selection section's selector (a name or a mapping);
-        other keyword arguments replace or merge whole sections (``costmap={...}``).
+        other keyword arguments replace or merge whole sections (``costmap={...}``);
+        ``predict_every_tick`` as in the constructor.
         """
         cfg = load_config(config)
         if sections:
@@ -114,7 +127,7 @@ class NavStack:
         if selector is not None:
             sel = {"plugin": selector} if isinstance(selector, str) else dict(selector)
             cfg["selection"] = {**cfg.get("selection", {}), "selector": sel}
-        return cls(cfg)
+        return cls(cfg, predict_every_tick=predict_every_tick)
 
     def _build_selector(self) -> tuple[Any, str]:
         from navcore.selection import SELECTORS, FallbackSelector
@@ -146,7 +159,9 @@ class NavStack:
         self.recent: list[SelectionT] = []
         self.followed: Candidate | None = None
         self.costmap: Costmap | None = None
+        self.predictions: Predictions | None = None
         self._last_plan_stamp = -math.inf
+        self._last_costmap_stamp = -math.inf
         self._last_answer_stamp = -math.inf
         self._last_image: tuple[float, SensorFrame] | None = None
         self._annotated: Any = None
@@ -260,18 +275,44 @@ class NavStack:
 
         from navcore.prediction import AgentState
 
+        # The planner is the only reader of the predictions and of the full costmap
+        # (inflation, prediction layer); the controller reads the obstacle layer alone.
+        # So both are made on the ticks that plan, and at the planning rate otherwise
+        # (for display); between them, only the obstacle grid is made.
+        plan_due = self._plan_due(stamp, robot)
+        full = (
+            self.predict_every_tick
+            or plan_due
+            or self.costmap is None
+            or stamp - self._last_costmap_stamp >= 1.0 / self.options.plan_rate - 1e-9
+        )
         v, _w = frame.odom_velocity
         agent = AgentState(
             position=robot.xy,
             velocity=np.array([v * math.cos(robot.theta), v * math.sin(robot.theta)]),
         )
-        predictions: Predictions = self.predictor.predict(people, robot=agent, stamp=stamp)
+        skip = getattr(self.predictor, "skip", None)
+        if full or skip is None or self.predictions is None:
+            self.predictions = self.predictor.predict(people, robot=agent, stamp=stamp)
+        else:
+            skip(people)  # the sample sequence stays that of predicting every tick
+        predictions: Predictions = self.predictions
         t = lap("prediction", t)
 
         T_map_lidar = robot.matrix4() @ frame.T_robot_lidar
-        self.costmap = self.costmap_builder.build(
-            frame.points, T_map_lidar, robot=robot, predictions=predictions, stamp=stamp
-        )
+        obstacle_map = getattr(self.costmap_builder, "obstacle_map", None)
+        if full or obstacle_map is None:
+            self.costmap = self.costmap_builder.build(
+                frame.points, T_map_lidar, robot=robot, predictions=predictions, stamp=stamp
+            )
+            self._last_costmap_stamp = stamp
+            obstacles_now: Costmap = self.costmap
+            rebuilt = True
+        else:
+            obstacles_now = obstacle_map(frame.points, T_map_lidar, robot=robot, stamp=stamp)
+            rebuilt = False
+        costmap = self.costmap
+        assert costmap is not None
         t = lap("costmap", t)
 
         if (
@@ -292,10 +333,9 @@ class NavStack:
             self.reached = True
             status = st.GOAL_REACHED
         else:
-            due = stamp - self._last_plan_stamp >= 1.0 / self.options.plan_rate - 1e-9
-            if due or self._replan_now or not self.candidates:
+            if plan_due:
                 try:
-                    self.candidates = tuple(self.planner.plan(self.costmap, robot, self.goal))
+                    self.candidates = tuple(self.planner.plan(costmap, robot, self.goal))
                     replanned = True
                 except PlanningError as exc:
                     error = f"{type(exc).__name__}: {exc}"
@@ -330,7 +370,7 @@ class NavStack:
 
             state = RobotState.from_odometry(robot, frame.odom_velocity)
             obstacles = obstacle_segments_from_costmap(
-                self.costmap, robot.xy, 3.0, exclude=[p.position for p in people]
+                obstacles_now, robot.xy, 3.0, exclude=[p.position for p in people]
             )
             out = self.controller.compute(
                 state, self.followed.points, people, obstacles, stamp=stamp
@@ -355,8 +395,8 @@ class NavStack:
             command=command,
             people=people,
             predictions=predictions,
-            costmap=self.costmap,
-            costmap_changed=True,
+            costmap=costmap,
+            costmap_changed=rebuilt,
             candidates=self.candidates,
             replanned=replanned,
             reference=self.reference,
@@ -370,6 +410,15 @@ class NavStack:
             error=error,
             timings=timings,
         )
+
+    def _plan_due(self, stamp: float, robot: Pose2D) -> bool:
+        """Whether this tick will plan (the test of the planning step in ``tick``)."""
+        if self.goal is None:
+            return False
+        if self.reached or robot.distance_to(self.goal) <= self.options.goal_tolerance:
+            return False
+        due = stamp - self._last_plan_stamp >= 1.0 / self.options.plan_rate - 1e-9
+        return due or self._replan_now or not self.candidates
 
     # ------------------------------------------------------------------ selection
     def _apply_selection(self, sel: SelectionT) -> None:

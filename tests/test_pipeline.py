@@ -151,3 +151,35 @@ def test_goal_reached_stops_the_robot(ladder):
     tick = _drive(stack, ladder, 1)[-1]
     assert tick.status == st.GOAL_REACHED
     assert tick.command.v == 0.0 and tick.command.w == 0.0
+
+
+@pytest.mark.parametrize("predictor", ["learned", "constant_velocity"])
+def test_predicting_at_the_planning_rate_moves_the_robot_exactly_alike(predictor):
+    # Predictions and the full costmap are made on planning ticks (and at the planning
+    # rate); the controller reads every tick's obstacle layer, and the predictor skips its
+    # samples in between. The robot must move exactly as when everything runs every tick.
+    runs = {}
+    for every in (True, False):
+        backend = SimBackend("photography", seed=1)
+        stack = NavStack.from_config(
+            None, selector="social", predict_every_tick=every, prediction={"plugin": predictor}
+        )
+        stack.set_goal(backend.sim.goal, check=False)
+        runs[every] = _drive(stack, backend, 40)
+        backend.stop()
+    fresh = 0
+    for a, b in zip(runs[True], runs[False], strict=True):
+        assert a.command == b.command
+        assert a.replanned == b.replanned
+        assert a.costmap_changed
+        if b.replanned:
+            assert b.costmap_changed
+        if b.costmap_changed:
+            fresh += 1
+            assert b.costmap.stamp == a.stamp
+            np.testing.assert_array_equal(b.costmap.cost, a.costmap.cost)
+            np.testing.assert_array_equal(b.predictions.samples, a.predictions.samples)
+        else:  # the latest full costmap and predictions, from an earlier tick
+            assert b.costmap.stamp < b.stamp and b.predictions.stamp < b.stamp
+    assert 4 <= fresh < 20
+    assert sum(bool(t.people) for t in runs[False]) > 20

@@ -105,6 +105,26 @@ class FusedCostmap:
             return self._fixed
         return GridSpec.rolling(robot.xy, self.options.size, self.options.resolution)
 
+    def obstacle_map(
+        self, points: FloatArray, T_map_sensor: FloatArray, *, robot: Pose2D, stamp: float = 0.0
+    ) -> Costmap:
+        """The obstacle layer alone, exactly as ``build`` makes it (no inflation, no
+        people): ``cost`` and ``layers["obstacles"]`` are 1 in occupied cells. What the
+        controller reads on ticks where the full costmap is not rebuilt."""
+        o = self.options
+        spec = self.grid_spec(robot)
+        occupied = obstacle_grid(
+            points, T_map_sensor, spec, z_min=o.z_min, z_max=o.z_max, floor_z=o.floor_z
+        ).astype(np.float32)
+        return Costmap(
+            cost=occupied,
+            origin=spec.origin,
+            resolution=spec.resolution,
+            frame=o.frame,
+            stamp=stamp,
+            layers={"obstacles": occupied},
+        )
+
     def build(
         self,
         points: FloatArray,

@@ -69,6 +69,14 @@ class ConstantVelocityPredictor:
         """Restart the random sequence (from ``seed``, else the configured one)."""
         self._rng = np.random.default_rng(self.options.seed if seed is None else seed)
 
+    def skip(self, people: Sequence[HumanState]) -> None:
+        """Draw and drop the noise ``predict(people)`` would draw (see the learned
+        predictor's ``skip``)."""
+        n, s = len(people), self.options.num_samples
+        if n:
+            self._rng.normal(0.0, self.options.speed_std, (n, s))
+            self._rng.normal(0.0, self.options.heading_std, (n, s))
+
     def predict(
         self,
         people: Sequence[HumanState],

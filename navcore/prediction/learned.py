@@ -163,6 +163,16 @@ class LearnedPredictor:
         """Restart the latent sample sequence (from ``seed``, else the configured one)."""
         self._gen = torch.Generator().manual_seed(self.options.seed if seed is None else seed)
 
+    def skip(self, people: Sequence[HumanState]) -> None:
+        """Draw and drop the latent samples ``predict(people)`` would draw, so that a
+        caller predicting only on some ticks gets, on those, exactly the predictions of
+        predicting on every tick."""
+        n = sum(1 for p in people if p.dynamic)
+        if n:
+            torch.randn(
+                (n, self.options.num_samples, self.model.config.latent), generator=self._gen
+            )
+
     def predict(
         self,
         people: Sequence[HumanState],
