@@ -17,12 +17,13 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
 
 from navcore.errors import ConfigError
 from navcore.perception.camera import PinholeCamera, camera_mount
 from navcore.types import FloatArray, Pose2D, TruePerson
-from navcore.world.canvas import Canvas, Color
+from navcore.world.canvas import SCALE, SHIFT, Canvas, Color
 from navcore.world.person_figure import Figures
 from navcore.world.prop_figures import PropFigure
 from navcore.world.scene import Scene
@@ -132,17 +133,27 @@ class Renderer:
     def _draw_tiles(self, canvas: Canvas, view: View) -> None:
         if len(self.tiles) == 0:
             return
-        pc = view.to_cam(self.tiles)
-        a, b = pc[:, 0], pc[:, 1]
-        keep = (a[:, 2] > view.near) | (b[:, 2] > view.near)
-        a, b = a[keep], b[keep]
-        # Clip each line at the near plane, keeping the visible end.
-        t = np.clip(
-            (view.near - a[:, 2]) / np.where(b[:, 2] != a[:, 2], b[:, 2] - a[:, 2], 1), 0, 1
-        )
-        a2 = np.where((a[:, 2] < view.near)[:, None], a + t[:, None] * (b - a), a)
-        b2 = np.where((b[:, 2] < view.near)[:, None], a + t[:, None] * (b - a), b)
-        canvas.polylines(np.stack([view.uv(a2), view.uv(b2)], axis=1), (140, 133, 124), 1)
+        # A few dozen lines: clipping them at the near plane in plain floats is cheaper than
+        # in small arrays.
+        near, cam = view.near, view.cam
+        fx, fy, cx, cy = cam.fx * SCALE, cam.fy * SCALE, cam.cx * SCALE, cam.cy * SCALE
+        lines = []
+        for (ax, ay, az), (bx, by, bz) in view.to_cam(self.tiles).tolist():
+            if az < near and bz < near:
+                continue
+            if az < near or bz < near:
+                t = (near - az) / (bz - az)
+                px, py = ax + t * (bx - ax), ay + t * (by - ay)
+                if az < near:
+                    ax, ay, az = px, py, near
+                else:
+                    bx, by, bz = px, py, near
+            lines.append(
+                [[fx * ax / az + cx, fy * ay / az + cy], [fx * bx / bz + cx, fy * by / bz + cy]]
+            )
+        if lines:
+            pts = np.round(np.clip(np.array(lines), -8e5, 8e5)).astype(np.int32)
+            cv2.polylines(canvas.rgb, list(pts), False, (140, 133, 124), 1, cv2.LINE_8, SHIFT)
 
     def _prop_boxes(self, view: View) -> list[Box]:
         """Screen boxes of the props (their boxes with a margin; the whole image for a prop

@@ -233,18 +233,24 @@ class WallFrame:
         oid = self._oid.get(w)
         if oid is None:
             oid = self._oid[w] = canvas.new_id(plane)
+        # Runs of adjacent panels, cut where the fog has changed the colour by a few levels
+        # (a run is painted in the colour of its middle panel).
         order = sorted(panels)
+        col = self.color
         runs: list[list[int]] = [[order[0]]]
         for p in order[1:]:
-            if p == runs[-1][-1] + 1:
+            c0, c1 = col[runs[-1][0]], col[p]
+            same = max(abs(c0[0] - c1[0]), abs(c0[1] - c1[1]), abs(c0[2] - c1[2])) <= 3
+            if p == runs[-1][-1] + 1 and same:
                 runs[-1].append(p)
             else:
                 runs.append([p])
         first = panels[0]
-        color, strip_color = self.color[first], self.strip_color[first]
         alpha = options.glass_alpha if self.glass[first] else None
         for run in runs:
             i, j = run[0], run[-1]
+            middle = run[len(run) // 2]
+            color, strip_color = col[middle], self.strip_color[middle]
             b = [self.box[p] for p in run]
             canvas.grow(
                 oid,
