@@ -113,6 +113,21 @@ class Canvas:
         cv2.addWeighted(layer, alpha, sub, 1.0 - alpha, 0.0, dst=sub)
         cv2.fillConvexPoly(self.ids, self._fix(uv), oid, cv2.LINE_8, SHIFT)
 
+    def blend_fixed(self, pts: np.ndarray, color: Color, alpha: float, oid: int) -> None:
+        """``blend`` of a polygon given in fixed-point pixels (K, 2) int32 (the caller grew
+        the object's box)."""
+        x0, y0 = max(int(pts[:, 0].min()) >> SHIFT, 0), max(int(pts[:, 1].min()) >> SHIFT, 0)
+        x1 = min((int(pts[:, 0].max()) >> SHIFT) + 2, self.w)
+        y1 = min((int(pts[:, 1].max()) >> SHIFT) + 2, self.h)
+        if x1 <= x0 or y1 <= y0:
+            return
+        sub = self.rgb[y0:y1, x0:x1]
+        layer = sub.copy()
+        corner = np.array([x0 << SHIFT, y0 << SHIFT], dtype=np.int32)
+        cv2.fillConvexPoly(layer, pts - corner, color, cv2.LINE_AA, SHIFT)
+        cv2.addWeighted(layer, alpha, sub, 1.0 - alpha, 0.0, dst=sub)
+        cv2.fillConvexPoly(self.ids, pts, oid, cv2.LINE_8, SHIFT)
+
     def line(
         self,
         a: Point,

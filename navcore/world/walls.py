@@ -211,7 +211,7 @@ class WallFrame:
                 cv2.fillConvexPoly(canvas.rgb, fix, color, cv2.LINE_8, SHIFT)  # big: no AA
                 cv2.fillConvexPoly(canvas.ids, fix, oid, cv2.LINE_8, SHIFT)
             else:
-                canvas.blend(fix.astype(np.float64) / SCALE, color, alpha, oid)
+                canvas.blend_fixed(fix, color, alpha, oid)
             return
         clipped = clip_near(self.pc[pts], self.view.near)
         if len(clipped) < 3:
@@ -237,10 +237,11 @@ class WallFrame:
         # (a run is painted in the colour of its middle panel).
         order = sorted(panels)
         col = self.color
+        step = 8 if self.glass[panels[0]] else 3  # colour steps show less through glass
         runs: list[list[int]] = [[order[0]]]
         for p in order[1:]:
             c0, c1 = col[runs[-1][0]], col[p]
-            same = max(abs(c0[0] - c1[0]), abs(c0[1] - c1[1]), abs(c0[2] - c1[2])) <= 3
+            same = max(abs(c0[0] - c1[0]), abs(c0[1] - c1[1]), abs(c0[2] - c1[2])) <= step
             if p == runs[-1][-1] + 1 and same:
                 runs[-1].append(p)
             else:
