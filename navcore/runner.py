@@ -79,8 +79,9 @@ def run_trial(
     out_dir: str | Path | None = None,
     sim_config: Any = None,
     on_tick: Callable[[Any], None] | None = None,
+    predict_every_tick: bool = False,
 ) -> TrialResult:
-    """Run one trial to the goal or the time limit."""
+    """Run one trial to the goal or the time limit (``predict_every_tick``: see NavStack)."""
     from navcore.backends.sim import SimBackend
     from navcore.world import load_scenario
 
@@ -100,7 +101,7 @@ def run_trial(
         if method in DRIVERS:
             _run_driver(backend, method, episode, result)
         else:
-            _run_stack(backend, method, config, episode, result, out, on_tick)
+            _run_stack(backend, method, config, episode, result, out, on_tick, predict_every_tick)
     finally:
         backend.stop()
     result.wall_time = time.perf_counter() - wall0
@@ -134,12 +135,13 @@ def _run_stack(
     result: TrialResult,
     out: Path | None,
     on_tick: Callable[[Any], None] | None,
+    predict_every_tick: bool = False,
 ) -> None:
     from navcore.pipeline import NavStack
     from navcore.pipeline_types import GOAL_REACHED
 
     sim = backend.sim
-    stack = NavStack.from_config(config, selector=method)
+    stack = NavStack.from_config(config, selector=method, predict_every_tick=predict_every_tick)
     stack.set_goal(sim.goal, check=False)
     images: dict[float, Any] = {}
     records: list[dict[str, Any]] = []
