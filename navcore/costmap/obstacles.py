@@ -67,22 +67,25 @@ def obstacle_grid(
     # the height band (NaN compares False) or the grid bounds (inf), and are dropped there.
     R = T[:3, :3].astype(np.float32)
     t = T[:3, 3].astype(np.float32)
+    # The same product as points_to_map, with numpy's fast paths: a contiguous R^T, rows
+    # picked by np.compress, and the offset added to the two columns the grid needs.
+    Rt = np.ascontiguousarray(R.T)
     p = p.astype(np.float32, copy=False)
     lo, hi = floor_z + z_min, floor_z + z_max
     if R[2, 0] == 0.0 and R[2, 1] == 0.0 and R[2, 2] == 1.0:
         # A level sensor (the usual mounting): a point's height is its z plus the mount
         # height, exactly the matrix row's value (0 * x + 0 * y + 1 * z). Only the points
-        # in the band are transformed, by the same product as points_to_map.
+        # in the band are transformed.
         z = p[:, 2] + t[2]
         band = (z >= lo) & (z <= hi)
         with np.errstate(invalid="ignore"):  # inf * 0 in a non-finite row
-            p_map = p[band] @ R.T + t
-        x, y = p_map[:, 0], p_map[:, 1]
+            p_map = np.compress(band, p, axis=0) @ Rt
+        x, y = p_map[:, 0] + t[0], p_map[:, 1] + t[1]
     else:
         with np.errstate(invalid="ignore"):
-            p_map = p @ R.T + t
-        z = p_map[:, 2]
+            p_map = p @ Rt
+        z = p_map[:, 2] + t[2]
         band = (z >= lo) & (z <= hi)
-        x, y = p_map[band, 0], p_map[band, 1]
+        x, y = p_map[band, 0] + t[0], p_map[band, 1] + t[1]
     occupied[spec.flat_indices(x, y)] = True
     return occupied.reshape(h, w)
