@@ -49,7 +49,17 @@ def camera_mount(
 def transform_points(T_a_b: FloatArray, p_b: FloatArray) -> FloatArray:
     """Apply a (4, 4) transform to (N, 3) points."""
     p = np.asarray(p_b, dtype=np.float64)
-    return p @ T_a_b[:3, :3].T + T_a_b[:3, 3]
+    T = np.asarray(T_a_b, dtype=np.float64)
+    # p @ R.T + t, by numpy's fast paths: a contiguous R^T, and the offset added column by
+    # column (broadcasting a (3,) row over many points is several times slower). The same
+    # values.
+    out = p @ np.ascontiguousarray(T[:3, :3].T)
+    if out.ndim == 2:
+        for k in range(3):
+            out[:, k] += T[k, 3]
+    else:
+        out += T[:3, 3]
+    return out
 
 
 def invert_transform(T_a_b: FloatArray) -> FloatArray:

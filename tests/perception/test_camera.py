@@ -144,3 +144,18 @@ def test_camera_mount_axes_and_pitch():
     assert math.isclose(
         optical_axis_yaw(PinholeCamera(T_robot_camera=T), Pose2D(0, 0, 1.0).matrix4()), 1.0
     )
+
+
+@pytest.mark.parametrize("n", [0, 1, 5, 20000])
+def test_transform_points_equals_the_plain_matrix_product(n: int) -> None:
+    # The fast path (contiguous R^T, column-wise offset) must give exactly p @ R.T + t.
+    rng = np.random.default_rng(n)
+    T = Pose2D(1.5, -2.0, 0.7).matrix4() @ camera_mount()
+    p = rng.normal(0.0, 5.0, (n, 3))
+    want = p @ T[:3, :3].T + T[:3, 3]
+    np.testing.assert_array_equal(transform_points(T, p), want)
+    p32 = p.astype(np.float32)
+    want32 = p32.astype(np.float64) @ T[:3, :3].T + T[:3, 3]
+    np.testing.assert_array_equal(transform_points(T, p32), want32)
+    one = rng.normal(size=3)
+    np.testing.assert_array_equal(transform_points(T, one), one @ T[:3, :3].T + T[:3, 3])
