@@ -167,7 +167,12 @@ class Simulator:
         dt = self.config.dt
         before = self.distance_to_goal()
         pose, v, vy, w = self.robot.propose(command, dt)
-        blocked = self._blocking_contacts(pose)
+        # Nothing within contact distance of the proposed pose: nothing blocks the move
+        # either (the footprint lies inside the grown one).
+        static_near = self._static_touching(pose)
+        blocked = (
+            self._blocking_contacts(pose) if static_near or self._people_touching(pose) else []
+        )
         if blocked:
             # Move as far as the obstacle lets it, then stand still against it.
             lo, hi = 0.0, 1.0
@@ -183,7 +188,10 @@ class Simulator:
             self.robot.accept(pose, v, vy, w)
         self.people.step(dt, self.robot.pose, v, w)
         self._truth = None
-        touching = set(blocked) | set(self._touching(self.robot.pose))
+        if blocked:
+            touching = set(blocked) | set(self._touching(self.robot.pose))
+        else:  # the walls and props touched where the robot now is were found above
+            touching = set(static_near) | set(self._people_touching(self.robot.pose))
         self.collisions += len(touching - self._contacts)
         self._contacts = touching
         self._collision_now = bool(touching)
@@ -212,18 +220,24 @@ class Simulator:
         reachable = np.array([p.elevation < o.height for p in specs])
         return d - radii, reachable
 
-    def _touching(self, pose: Pose2D) -> list[ContactKey]:
-        """What the robot is in contact with (within ``CONTACT`` [m]) at a pose."""
+    def _static_touching(self, pose: Pose2D) -> list[ContactKey]:
+        """The walls and props the robot is in contact with (within ``CONTACT`` [m])."""
         o = self.config.robot
         e = 2.0 * CONTACT
-        out = self.scene.static_contacts(
+        return self.scene.static_contacts(
             pose.x, pose.y, pose.theta, o.length + e, o.width + e, o.height
         )
+
+    def _people_touching(self, pose: Pose2D) -> list[ContactKey]:
+        """The people the robot is in contact with (within ``CONTACT`` [m])."""
         gaps, reach = self._person_gaps(pose)
-        out += [
+        return [
             ("person", str(self.people.ids[i])) for i in np.flatnonzero((gaps <= CONTACT) & reach)
         ]
-        return out
+
+    def _touching(self, pose: Pose2D) -> list[ContactKey]:
+        """What the robot is in contact with (within ``CONTACT`` [m]) at a pose."""
+        return self._static_touching(pose) + self._people_touching(pose)
 
     def _blocking_contacts(self, pose: Pose2D) -> list[ContactKey]:
         o = self.config.robot
