@@ -86,3 +86,57 @@ def test_scenario_frames_show_people_and_repeat_exactly(name: str) -> None:
     # Every scenario's social situation is in view from the start, about 7 m ahead.
     near = np.isfinite(da) & (da > 4.0) & (da < 10.0)
     assert near[150:330, 100:540].mean() > 0.02
+
+
+def test_a_person_is_one_depth_and_a_wall_in_front_hides_them() -> None:
+    person = {"id": 1, "activity": "standing", "position": [4.0, 0.0], "heading_deg": 180,
+              "shirt": [200, 40, 40]}  # fmt: skip
+    _, depth, _ = render(people=[person])
+    _, empty, _ = render()
+    # The person's pixels (where the depth differs from the empty hall) all hold one depth,
+    # the billboard's at the chest, and cover a figure-sized patch.
+    mask = depth != empty
+    assert mask.sum() > 1000
+    assert np.unique(depth[mask]).size == 1
+    assert float(depth[mask][0]) == pytest.approx(3.7, abs=0.15)
+    # A short wall between the camera and the person, 2 m ahead: wherever the person was
+    # seen, the wall (or something nearer) is now, at the wall's depth.
+    screen = {"from": [2.0, -1.0], "to": [2.0, 1.0], "height": 3.0}
+    _, hidden, _ = render(walls=[*corridor()["walls"], screen], people=[person])
+    assert np.allclose(hidden[mask], 1.7, atol=1e-4)
+
+
+def test_paint_order_merges_a_walls_panels_only_past_what_does_not_overlap_them() -> None:
+    from navcore.world.walls import paint_order
+
+    # Far to near: panel 0 of wall 0, a person (kind 2) beside it, panel 1 of wall 0, a
+    # person overlapping panel 2's box, panel 2 of wall 0.
+    entries = [
+        (0, 0, (0.0, 0.0, 10.0, 10.0), 0),
+        (2, 7, (50.0, 0.0, 60.0, 10.0), -1),
+        (0, 1, (10.0, 0.0, 20.0, 10.0), 0),
+        (2, 8, (22.0, 0.0, 30.0, 10.0), -1),
+        (0, 2, (20.0, 0.0, 30.0, 10.0), 0),
+    ]
+    slots = paint_order(entries)
+    # Panel 1 joins panel 0 (only the person far to the right came between); panel 2 must
+    # stay in front of person 8, so it starts a group of its own after them.
+    assert slots == [(0, [0, 1]), (2, 7), (2, 8), (0, [2])]
+
+
+def test_merged_wall_runs_give_every_wall_pixel_its_planes_depth() -> None:
+    # A long side wall seen at a slant, cut into many panels and merged into runs: each
+    # pixel's depth is that of the plane y = 4 m through its ray (z = 4 / y-slope).
+    _, depth, sim = render()
+    cam = sim.camera
+    rows, cols = np.mgrid[0 : cam.height, 0 : cam.width]
+    xn = (cols - cam.cx) / cam.fx
+    yn = (rows - cam.cy) / cam.fy
+    # Left wall pixels: rays going left (xn < 0) hit y = 4 before anything else when they
+    # come down to the floor or up to the top beyond it; test where the hit point is on
+    # the wall (height between 0 and 3 m, camera at 1 m) and ahead of the end wall.
+    z = 4.0 / np.maximum(-xn, 1e-9)
+    height = 1.0 - yn * z
+    on_wall = (xn < -0.05) & (height > 0.05) & (height < 2.95) & (z < 16.0)
+    assert on_wall.sum() > 10000
+    assert np.allclose(depth[on_wall], z[on_wall], rtol=1e-3)
