@@ -103,25 +103,32 @@ class SimDetector:
         """(person, cut and occlusion-shrunk box (4,), visible fraction) of each seen person."""
         o = self.options
         projected = []
-        for person in people:
-            chest = person.elevation + 0.55 * person.height
-            c = apply(T_camera_map, np.array([[*person.position, chest]]))[0]
-            if c[2] > o.max_range:
+        if not people:
+            return []
+        # Every person's chest point and body outline (a ring of points at the feet and at
+        # the head) transformed and projected in one pass; the values are those of doing it
+        # person by person.
+        n, k = len(people), len(_ANGLES)
+        chest = np.empty((n, 3))
+        body = np.empty((n, 2 * k, 3))
+        cos, sin = np.cos(_ANGLES), np.sin(_ANGLES)
+        for i, person in enumerate(people):
+            px, py = person.position[0], person.position[1]
+            chest[i] = (px, py, person.elevation + 0.55 * person.height)
+            body[i, :k, 0] = body[i, k:, 0] = px + person.radius * cos
+            body[i, :k, 1] = body[i, k:, 1] = py + person.radius * sin
+            body[i, :k, 2] = person.elevation
+            body[i, k:, 2] = person.elevation + person.height
+        depth_of = apply(T_camera_map, chest)[:, 2]
+        uv_all, front_all = camera.project_unclipped(apply(T_camera_map, body.reshape(-1, 3)))
+        uv_all = uv_all.reshape(n, 2 * k, 2)
+        front_all = front_all.reshape(n, 2 * k)
+        for i, person in enumerate(people):
+            if depth_of[i] > o.max_range:
                 continue
-            ring = np.stack(
-                [
-                    person.position[0] + person.radius * np.cos(_ANGLES),
-                    person.position[1] + person.radius * np.sin(_ANGLES),
-                ],
-                axis=1,
-            )
-            z0, z1 = person.elevation, person.elevation + person.height
-            body = np.concatenate(
-                [np.c_[ring, np.full(len(ring), z0)], np.c_[ring, np.full(len(ring), z1)]]
-            )
-            uv, front = camera.project_unclipped(apply(T_camera_map, body))
-            if not front.all():  # partly behind the camera: too close to box
+            if not front_all[i].all():  # partly behind the camera: too close to box
                 continue
+            uv = uv_all[i]
             full = np.array([uv[:, 0].min(), uv[:, 1].min(), uv[:, 0].max(), uv[:, 1].max()])
             cut = np.clip(full, 0.0, [camera.width, camera.height, camera.width, camera.height])
             area = (full[2] - full[0]) * (full[3] - full[1])
@@ -132,7 +139,7 @@ class SimDetector:
                 or full[3] - full[1] < o.min_box_height
             ):
                 continue
-            projected.append((person, full, cut, float(c[2])))
+            projected.append((person, full, cut, float(depth_of[i])))
         projected.sort(key=lambda item: item[3])  # nearest first
         out = []
         for i, (person, _full, cut, z) in enumerate(projected):

@@ -103,3 +103,69 @@ def test_registry_builds_with_options():
     with pytest.raises(ConfigError):
         DETECTORS.build({"plugin": "sim", "bogus": 1})
     assert math.isfinite(det.options.facing_std)
+
+
+def _visible_one_by_one(detector, people, camera, T_camera_map):
+    """visible_boxes without depth, projecting person by person (the definition)."""
+    from navcore.perception.camera import transform_points
+    from navcore.perception.detect_sim import _ANGLES, _geometric_visibility
+
+    o, projected = detector.options, []
+    for p in people:
+        c = transform_points(
+            T_camera_map, np.array([[*p.position, p.elevation + 0.55 * p.height]])
+        )[0]
+        if c[2] > o.max_range:
+            continue
+        ring = np.stack(
+            [
+                p.position[0] + p.radius * np.cos(_ANGLES),
+                p.position[1] + p.radius * np.sin(_ANGLES),
+            ],
+            axis=1,
+        )
+        z0, z1 = p.elevation, p.elevation + p.height
+        body = np.concatenate(
+            [np.c_[ring, np.full(len(ring), z0)], np.c_[ring, np.full(len(ring), z1)]]
+        )
+        uv, front = camera.project_unclipped(transform_points(T_camera_map, body))
+        if not front.all():
+            continue
+        full = np.array([uv[:, 0].min(), uv[:, 1].min(), uv[:, 0].max(), uv[:, 1].max()])
+        cut = np.clip(full, 0.0, [camera.width, camera.height, camera.width, camera.height])
+        area = (full[2] - full[0]) * (full[3] - full[1])
+        cut_area = max(cut[2] - cut[0], 0.0) * max(cut[3] - cut[1], 0.0)
+        if area <= 0 or cut_area / area < o.min_in_frame or full[3] - full[1] < o.min_box_height:
+            continue
+        projected.append((p, full, cut, float(c[2])))
+    projected.sort(key=lambda item: item[3])
+    out = []
+    for i, (p, _full, cut, _z) in enumerate(projected):
+        box, vis = _geometric_visibility(cut, [q[2] for q in projected[:i]])
+        if vis >= o.min_visible and box[3] - box[1] >= o.min_box_height * 0.5:
+            out.append((p, box, vis))
+    return out
+
+
+def test_visible_boxes_project_everyone_at_once_as_one_by_one():
+    # People all around the robot (behind, beside, far, near, hiding each other): the
+    # batched projection must give exactly the boxes of projecting them one by one.
+    from navcore.perception.camera import invert_transform
+
+    rng = np.random.default_rng(4)
+    detector = SimDetector(EXACT)
+    cam = SyntheticScene().frame(ROBOT).camera
+    T_cam_map = invert_transform(ROBOT.matrix4() @ cam.T_robot_camera)
+    xy = rng.uniform(-12.0, 12.0, (40, 2))
+    people = tuple(
+        dataclasses.replace(person(i, float(x), float(y)), radius=float(rng.uniform(0.15, 0.3)))
+        for i, (x, y) in enumerate(xy)
+    )
+    got = detector.visible_boxes(people, cam, T_cam_map, None)
+    want = _visible_one_by_one(detector, people, cam, T_cam_map)
+    assert 3 <= len(want) < len(people)
+    assert [p.id for p, _, _ in got] == [p.id for p, _, _ in want]
+    for (_, box, vis), (_, box_w, vis_w) in zip(got, want, strict=True):
+        np.testing.assert_array_equal(box, box_w)
+        assert vis == vis_w
+    assert detector.visible_boxes((), cam, T_cam_map, None) == []
