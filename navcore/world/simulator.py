@@ -277,7 +277,7 @@ class Simulator:
     def render_camera(self) -> tuple[np.ndarray, np.ndarray]:
         """(H, W, 3) uint8 RGB and (H, W) float32 depth [m] at the current state."""
         phases = self.people.phases.tolist()
-        return self.renderer.render(self.robot.pose, self.people.truth(), phases)
+        return self.renderer.render(self.robot.pose, self.truth().people, phases)
 
     def _sense(self, *, camera: bool) -> SensorFrame:
         points = self.scan()
