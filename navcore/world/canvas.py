@@ -26,12 +26,22 @@ Point = Sequence[float] | FloatArray
 
 class Canvas:
     def __init__(
-        self, background: np.ndarray, floor_inv: FloatArray, xn: FloatArray, yn: FloatArray
+        self,
+        background: np.ndarray,
+        floor_inv: FloatArray,
+        xn: FloatArray,
+        yn: FloatArray,
+        ids: np.ndarray | None = None,
     ) -> None:
         """background: (H, W, 3) uint8 RGB; floor_inv: (H, W) float32 inverse depth of the
-        floor (0 where there is none); xn: (W,), yn: (H,) normalised pixel coordinates."""
+        floor (0 where there is none); xn: (W,), yn: (H,) normalised pixel coordinates;
+        ids: an (H, W) uint16 buffer to reuse for the id image (cleared here)."""
         self.rgb = background.copy()
-        self.ids = np.zeros(background.shape[:2], dtype=np.uint16)
+        if ids is None:
+            ids = np.zeros(background.shape[:2], dtype=np.uint16)
+        else:
+            ids.fill(0)
+        self.ids = ids
         self.h, self.w = background.shape[:2]
         self._floor_inv = floor_inv
         self._xn, self._yn = xn, yn

@@ -97,6 +97,7 @@ class Renderer:
             p.id: p.shirt for p in scene.scenario.people if p.shirt is not None
         }
         self.tiles = self._tiles()
+        self._ids = np.zeros((h, w), dtype=np.uint16)
 
     def _background(self) -> tuple[np.ndarray, np.ndarray]:
         """Floor inverse depth (H, W) float32 and the sky/floor background (H, W, 3)."""
@@ -178,7 +179,8 @@ class Renderer:
     ) -> tuple[np.ndarray, np.ndarray]:
         """(H, W, 3) uint8 RGB and (H, W) float32 depth [m] from the robot at ``pose``."""
         view = View(self.camera, pose.matrix4(), self.options.fog)
-        canvas = Canvas(self.background, self.floor_inv, self.xn, self.yn)
+        # The id image stays inside the renderer: one buffer serves every frame.
+        canvas = Canvas(self.background, self.floor_inv, self.xn, self.yn, self._ids)
         self._draw_tiles(canvas, view)
         walls = WallFrame(self.panels, self.panel_centres, view, self.options)
         # (distance, kind, ref, screen box, wall); kind 0 panel, 1 prop, 2 person.

@@ -170,13 +170,12 @@ class WallFrame:
             fog = (1.0 - np.exp(-dist / options.fog))[:, None]
         colors = np.clip(base * (1 - fog) + FOG * fog, 0, 255).astype(int)
         strip_col = P.strip_color[idx] * (1 - fog[..., None]) + FOG * fog[..., None]
-        self.color: dict[int, Color] = {}
-        self.strip_color: dict[int, list[Color]] = {}
-        for i, c, sc in zip(
-            idx.tolist(), colors.tolist(), strip_col.astype(int).tolist(), strict=True
-        ):
-            self.color[i] = (c[0], c[1], c[2])
-            self.strip_color[i] = [(s[0], s[1], s[2]) for s in sc]
+        # Colours as lists (OpenCV takes any sequence): cheaper than tuples built one by one.
+        ids = idx.tolist()
+        self.color: dict[int, Color] = dict(zip(ids, colors.tolist(), strict=True))  # type: ignore[arg-type]
+        self.strip_color: dict[int, list[Color]] = dict(
+            zip(ids, strip_col.astype(int).tolist(), strict=True)
+        )  # type: ignore[arg-type]
         self.items = list(
             zip(dist.tolist(), idx.tolist(), [tuple(b) for b in box.tolist()], strict=True)
         )
@@ -187,7 +186,7 @@ class WallFrame:
         self.n_panels = n_p
         # One id per wall: its panels share the wall's plane.
         self.wall_plane: dict[int, tuple[float, float, float] | None] = {}
-        for i in idx.tolist():
+        for i in ids:
             w = self.wall[i]
             if w not in self.wall_plane:
                 self.wall_plane[w] = plane_coefficients(pc[4 * i : 4 * i + 4])
