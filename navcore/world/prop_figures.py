@@ -100,6 +100,7 @@ class PropFigure:
         self.anchor = self.base + np.array([0.0, 0.0, sz / 2])
         self.color: Color = prop.color or PROP_COLORS.get(prop.kind, (170, 170, 170))
         self.faces = BoxFaces.of(self.box_faces(np.zeros(3), (sx, sy, sz)))
+        self._batch: FaceBatch | None = None
         if prop.kind == "vending-machine":
             self.decor, decor_colors = self._vending_decor()
             self.decor_colors = np.array(decor_colors, dtype=np.float64)
@@ -111,6 +112,18 @@ class PropFigure:
             pot_h = 0.35 * sz
             self.pot = BoxFaces.of(self.box_faces(np.zeros(3), (0.7 * sx, 0.7 * sy, pot_h)))
             self.bush = self.local(0.0, 0.0, pot_h + 0.36 * sz)
+
+    @property
+    def boxes(self) -> list[tuple[BoxFaces, Color]]:
+        """The boxes this prop paints, with their colours."""
+        kind = self.prop.kind
+        if kind == "ladder":
+            return [(self.top, (90, 95, 105))]
+        if kind == "tripod":
+            return [(self.body, (35, 35, 38))]
+        if kind == "plant":
+            return [(self.pot, (170, 95, 60))]
+        return [(self.faces, self.color)]
 
     def hull(self, margin: float) -> FloatArray:
         """(8, 3) corners of the prop's box grown by ``margin`` [m] (all it draws is inside)."""
@@ -150,6 +163,8 @@ class PropFigure:
 
     def draw_box(self, canvas: Canvas, view: View, faces: BoxFaces, color: Color) -> dict[str, int]:
         """Paint the faces turned toward the camera; returns their ids by face name."""
+        if self._batch is not None and id(faces) in self._batch.slot:
+            return self._batch.draw(canvas, view, faces)
         to_cam = view.origin - faces.centres
         front = np.flatnonzero(np.einsum("ij,ij->i", faces.normals, to_cam) > 0)
         if len(front) == 0:
@@ -190,7 +205,15 @@ class PropFigure:
             drawn[faces.names[k]] = oid
         return drawn
 
-    def draw(self, canvas: Canvas, view: View) -> None:
+    def draw(self, canvas: Canvas, view: View, batch: FaceBatch | None = None) -> None:
+        """Paint the prop; ``batch``: its boxes already projected with everyone else's."""
+        self._batch = batch
+        try:
+            self._draw(canvas, view)
+        finally:
+            self._batch = None
+
+    def _draw(self, canvas: Canvas, view: View) -> None:
         kind = self.prop.kind
         if kind == "ladder":
             self._ladder(canvas, view)
@@ -339,6 +362,77 @@ class PropFigure:
             c = (round((x - x0) * SCALE), round((y - y0) * SCALE))
             cv2.circle(patch, c, round(max(k, 0.5) * SCALE), (r, g, b, 0), -1, cv2.LINE_AA, SHIFT)
         canvas.close_patch(patch, x0, y0, oid)
+
+
+class FaceBatch:
+    """The box faces of all props, projected together once per frame (``project``), then
+    painted box by box in the painter's order (``draw``)."""
+
+    def __init__(self, props: list[PropFigure]) -> None:
+        self.slot: dict[int, int] = {}  # id of a BoxFaces -> index of its first face
+        corners, normals, centres, lit, colors = [], [], [], [], []
+        self._keep: list[BoxFaces] = []  # the slot keys stay alive
+        for prop in props:
+            for faces, color in prop.boxes:
+                self.slot[id(faces)] = len(lit)
+                self._keep.append(faces)
+                corners.append(faces.corners)
+                normals.append(faces.normals)
+                centres.append(faces.centres)
+                lit += faces.lit.tolist()
+                colors += [color] * len(faces.corners)
+        self.n = len(lit)
+        if self.n:
+            self.corners = np.concatenate(corners)
+            self.normals = np.concatenate(normals)
+            self.centres = np.concatenate(centres)
+            self.lit_color = np.array(colors, dtype=np.float64) * np.array(lit)[:, None]
+
+    def project(self, view: View) -> None:
+        if self.n == 0:
+            return
+        to_cam = view.origin - self.centres
+        self.front = (np.einsum("ij,ij->i", self.normals, to_cam) > 0).tolist()
+        pc = view.to_cam(self.corners)  # (F, 4, 3)
+        z = pc[..., 2]
+        cam, near = view.cam, view.near
+        zs = np.maximum(z, near)
+        u, v = cam.fx * pc[..., 0] / zs + cam.cx, cam.fy * pc[..., 1] / zs + cam.cy
+        self.fix = np.round(np.clip(np.stack([u, v], axis=-1), -1e5, 1e5) * SCALE).astype(np.int32)
+        box = np.stack([u.min(axis=1), v.min(axis=1), u.max(axis=1), v.max(axis=1)], axis=1)
+        self.box = box.tolist()
+        dist = np.sqrt(np.einsum("ij,ij->i", to_cam, to_cam))
+        f = (1.0 - np.exp(-dist / view.fog))[:, None] if view.fog > 0 else np.zeros((self.n, 1))
+        self.colors = np.clip(self.lit_color * (1.0 - f) + FOG * f, 0, 255).astype(int).tolist()
+        self.zmin, self.zmax = z.min(axis=1).tolist(), z.max(axis=1).tolist()
+        self.pc = pc
+
+    def draw(self, canvas: Canvas, view: View, faces: BoxFaces) -> dict[str, int]:
+        """``PropFigure.draw_box`` from the projected faces."""
+        first = self.slot[id(faces)]
+        near = view.near
+        drawn: dict[str, int] = {}
+        for j in range(first, first + len(faces.corners)):
+            if not self.front[j] or self.zmax[j] < near:
+                continue
+            p = self.pc[j]
+            plane = plane_coefficients(p)
+            if plane is None:
+                continue
+            col = self.colors[j]
+            if self.zmin[j] < near:
+                p = clip_near(p, near)
+                if len(p) < 3:
+                    continue
+                oid = canvas.new_id(plane)
+                canvas.polygon(view.uv(p), col, oid)
+            else:
+                oid = canvas.new_id(plane)
+                x0, y0, x1, y1 = self.box[j]
+                if canvas.grow(oid, x0, y0, x1, y1):
+                    canvas.fill(self.fix[j], col, oid)
+            drawn[faces.names[j - first]] = oid
+        return drawn
 
 
 _BUSH = ((0.0, 0.15, 1.0), (-0.45, -0.1, 0.75), (0.45, -0.05, 0.75), (0.0, -0.45, 0.8))

@@ -25,7 +25,7 @@ from navcore.perception.camera import PinholeCamera, camera_mount
 from navcore.types import FloatArray, Pose2D, TruePerson
 from navcore.world.canvas import SCALE, SHIFT, Canvas, Color
 from navcore.world.person_figure import Figures
-from navcore.world.prop_figures import PropFigure
+from navcore.world.prop_figures import FaceBatch, PropFigure
 from navcore.world.scene import Scene
 from navcore.world.view import FOG, View
 from navcore.world.walls import Box, WallFrame, paint_order, split_walls
@@ -92,6 +92,7 @@ class Renderer:
         self.panels = split_walls(scene, options.panel)
         self.panel_centres = self.panels.corners.mean(axis=1)
         self.props = [PropFigure(p) for p in scene.props]
+        self.prop_faces = FaceBatch(self.props)
         self.prop_hulls = np.array([p.hull(0.15) for p in self.props]).reshape(-1, 8, 3)
         self.shirts: dict[int, Color] = {
             p.id: p.shirt for p in scene.scenario.people if p.shirt is not None
@@ -183,6 +184,7 @@ class Renderer:
         canvas = Canvas(self.background, self.floor_inv, self.xn, self.yn, self._ids)
         self._draw_tiles(canvas, view)
         walls = WallFrame(self.panels, self.panel_centres, view, self.options)
+        self.prop_faces.project(view)
         # (distance, kind, ref, screen box, wall); kind 0 panel, 1 prop, 2 person.
         items: list[tuple[float, int, int, Box, int]] = [
             (dist, 0, p, box, walls.wall[p]) for dist, p, box in walls.items
@@ -204,7 +206,7 @@ class Renderer:
             if kind == 0:
                 walls.draw_group(canvas, ref, self.options)  # type: ignore[arg-type]
             elif kind == 1:
-                self.props[ref].draw(canvas, view)  # type: ignore[index]
+                self.props[ref].draw(canvas, view, self.prop_faces)  # type: ignore[index]
             else:
                 figures.draw(canvas, ref)  # type: ignore[arg-type]
         return canvas.rgb, canvas.depth()
