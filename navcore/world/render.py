@@ -93,7 +93,9 @@ class Renderer:
         self.panel_centres = self.panels.corners.mean(axis=1)
         self.props = [PropFigure(p) for p in scene.props]
         self.prop_faces = FaceBatch(self.props)
-        self.prop_hulls = np.array([p.hull(0.15) for p in self.props]).reshape(-1, 8, 3)
+        hulls = np.array([p.hull(0.15) for p in self.props]).reshape(-1, 3)
+        anchors = np.array([p.anchor for p in self.props]).reshape(-1, 3)
+        self.prop_points = np.concatenate([hulls, anchors])
         self.shirts: dict[int, Color] = {
             p.id: p.shirt for p in scene.scenario.people if p.shirt is not None
         }
@@ -157,20 +159,22 @@ class Renderer:
             pts = np.round(np.clip(np.array(lines), -8e5, 8e5)).astype(np.int32)
             cv2.polylines(canvas.rgb, list(pts), False, (140, 133, 124), 1, cv2.LINE_8, SHIFT)
 
-    def _prop_boxes(self, view: View) -> list[Box]:
+    def _prop_boxes(self, view: View) -> tuple[list[Box], list[float]]:
         """Screen boxes of the props (their boxes with a margin; the whole image for a prop
-        reaching behind the near plane)."""
-        if not self.props:
-            return []
-        pc = view.to_cam(self.prop_hulls)  # (K, 8, 3)
+        reaching behind the near plane) and their painter's distances [m]."""
+        k = len(self.props)
+        if k == 0:
+            return [], []
+        pc = view.to_cam(self.prop_points)  # (8 K + K, 3): hull corners, then anchors
+        dist = np.sqrt(np.einsum("ij,ij->i", pc[8 * k :], pc[8 * k :])).tolist()
         cam = view.cam
-        z = pc[..., 2].reshape(len(self.props), 8)
+        z = pc[: 8 * k, 2].reshape(k, 8)
         zs = np.maximum(z, view.near)
-        u = (cam.fx * pc[..., 0] / zs + cam.cx).reshape(-1, 8)
-        v = (cam.fy * pc[..., 1] / zs + cam.cy).reshape(-1, 8)
+        u = cam.fx * pc[: 8 * k, 0].reshape(k, 8) / zs + cam.cx
+        v = cam.fy * pc[: 8 * k, 1].reshape(k, 8) / zs + cam.cy
         box = np.stack([u.min(axis=1), v.min(axis=1), u.max(axis=1), v.max(axis=1)], axis=1)
         box[(z < view.near).any(axis=1)] = (0.0, 0.0, float(cam.width), float(cam.height))
-        return [tuple(b) for b in box.tolist()]  # type: ignore[misc]
+        return [tuple(b) for b in box.tolist()], dist  # type: ignore[misc]
 
     def render(
         self,
@@ -189,8 +193,8 @@ class Renderer:
         items: list[tuple[float, int, int, Box, int]] = [
             (dist, 0, p, box, walls.wall[p]) for dist, p, box in walls.items
         ]
-        for k, (prop, box) in enumerate(zip(self.props, self._prop_boxes(view), strict=True)):
-            dist = float(np.linalg.norm(view.to_cam(prop.anchor)))
+        boxes, dists = self._prop_boxes(view)
+        for k, (box, dist) in enumerate(zip(boxes, dists, strict=True)):
             items.append((dist, 1, k, box, -1))
         shirts = [self.shirts.get(int(p.id)) for p in people]
         phases = phases if phases is not None else [0.0] * len(people)
