@@ -43,7 +43,7 @@ class Canvas:
             ids.fill(0)
         self.ids = ids
         self.h, self.w = background.shape[:2]
-        self._floor_inv = floor_inv
+        self._inv = floor_inv.copy()  # inverse depth; billboards painted in patches go here
         self._xn, self._yn = xn, yn
         self._planes: list[tuple[float, float, float]] = []
         self._boxes: list[list[int]] = []
@@ -195,13 +195,17 @@ class Canvas:
         return cv2.cvtColor(self.rgb[y0:y1, x0:x1], cv2.COLOR_RGB2RGBA)
 
     def close_patch(self, patch: np.ndarray, x0: int, y0: int, oid: int) -> None:
-        """Put a painted patch back: its colours into the frame, and the object's id where
-        at least half of a pixel is covered (what a non-anti-aliased fill would cover)."""
+        """Put a painted patch of a billboard back: its colours into the frame, and where at
+        least half of a pixel is covered (what a non-anti-aliased fill would cover) the
+        billboard's inverse depth, written at once, with id 0 (no plane to evaluate later;
+        an object painted over it later sets its own id)."""
         h, w = patch.shape[:2]
         cv2.cvtColor(patch, cv2.COLOR_RGBA2RGB, dst=self.rgb[y0 : y0 + h, x0 : x0 + w])
         covered = cv2.extractChannel(patch, 3) < 128
-        np.copyto(self.ids[y0 : y0 + h, x0 : x0 + w], oid, where=covered)
-        self.grow(oid, x0, y0, x0 + w - 2, y0 + h - 2)
+        np.copyto(
+            self._inv[y0 : y0 + h, x0 : x0 + w], np.float32(self._planes[oid - 1][2]), where=covered
+        )
+        np.copyto(self.ids[y0 : y0 + h, x0 : x0 + w], 0, where=covered)
 
     def polylines(self, segments_uv: FloatArray, color: Color, width: int = 1) -> None:
         """Colour-only line segments, e.g. floor markings: (L, 2, 2) pixels."""
@@ -212,7 +216,7 @@ class Canvas:
     # -- depth -----------------------------------------------------------------------------
     def depth(self) -> np.ndarray:
         """(H, W) float32 depth along the optical axis [m]; inf where nothing was hit."""
-        inv = self._floor_inv.copy()
+        inv = self._inv
         xn, yn = self._xn, self._yn
         for k, (a, b, c) in enumerate(self._planes):
             x0, y0, x1, y1 = self._boxes[k]
