@@ -133,6 +133,19 @@ _ACTIVITIES = ["", *_POSES]
 _ACT_INDEX = {a: i for i, a in enumerate(_ACTIVITIES)}
 _POSE_TABLE = np.stack([_POSE_J[a] for a in _ACTIVITIES])  # (A, J, 3)
 _SWING_TABLE = np.stack([_SWING_J[a] for a in _ACTIVITIES])
+# Every figure point per activity (joints, torso outline, head features) and its gait swing
+# (the head does not swing, so its features do not either).
+_LOCAL_TABLE = np.concatenate(
+    [
+        _POSE_TABLE,
+        np.broadcast_to(_TORSO, (len(_ACTIVITIES), len(_TORSO), 3)),
+        _POSE_TABLE[:, list(_BASE).index("head"), None] + _HEAD,
+    ],
+    axis=1,
+)
+_LOCAL_SWING = np.concatenate(
+    [_SWING_TABLE, np.zeros((len(_ACTIVITIES), len(_TORSO) + len(_HEAD), 3))], axis=1
+)
 
 
 def _dark(c: Color, k: float = 0.7) -> Color:
@@ -147,17 +160,17 @@ def body_points(
     each person (0.9 m above their feet) that orders them in the painter's list."""
     n = len(people)
     act = [_ACT_INDEX.get(p.activity, 0) for p in people]
-    vel = np.array([p.velocity for p in people], dtype=np.float64).reshape(n, 2)
-    walking = (vel * vel).sum(axis=1) > 0.05 * 0.05
-    swing = np.where(walking, np.sin(np.asarray(phases, dtype=np.float64)), 0.0)
-    joints = _POSE_TABLE[act] + swing[:, None, None] * _SWING_TABLE[act]
-    pose = np.empty((n, 5))  # x, y, elevation, heading, height scale
-    pose[:, :2] = np.array([p.position for p in people], dtype=np.float64).reshape(n, 2)
-    pose[:, 2:] = [(p.elevation, p.heading, p.height / 1.7) for p in people]
-    local = np.concatenate(
-        [joints, np.broadcast_to(_TORSO, (n, _NT, 3)), joints[:, _J["head"], None] + _HEAD],
-        axis=1,
-    )
+    # One row per person: x, y, elevation, heading, height scale, vx, vy, gait phase.
+    pose = np.array(
+        [
+            (*p.position, p.elevation, p.heading, p.height / 1.7, *p.velocity, ph)
+            for p, ph in zip(people, phases, strict=True)
+        ],
+        dtype=np.float64,
+    ).reshape(n, 8)
+    walking = pose[:, 5] * pose[:, 5] + pose[:, 6] * pose[:, 6] > 0.05 * 0.05
+    swing = np.where(walking, np.sin(pose[:, 7]), 0.0)
+    local = _LOCAL_TABLE[act] + swing[:, None, None] * _LOCAL_SWING[act]
     c, s = np.cos(pose[:, 3]), np.sin(pose[:, 3])
     # Per person: rotate about z by the heading, scale heights, move to the position.
     R = np.zeros((n, 3, 3))
