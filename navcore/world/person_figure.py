@@ -201,19 +201,35 @@ class Figures:
         shirts: Sequence[Color | None],
     ) -> None:
         self.people = people
-        n = len(people)
-        self.visible: list[bool] = [False] * n
+        n_all = len(people)
+        self.visible: list[bool] = [False] * n_all
+        self.box: list[list[int]] = [[0, 0, 0, 0]] * n_all
         self.distance: list[float] = []
-        if n == 0:
+        self._slot: dict[int, int] = {}  # person -> row of the arrays below
+        if n_all == 0:
             return
-        points, middle = body_points(people, phases)
-        pc = view.to_cam(np.concatenate([points.reshape(-1, 3), middle]))
-        self.distance = np.linalg.norm(pc[-n:], axis=1).tolist()
+        # Only who may be in view gets a figure: every figure point lies within 1.5 m of
+        # the person's middle, so one farther behind the camera or out of the field of view
+        # cannot be seen.
+        cam = view.cam
+        pm = view.to_cam(np.array([(*p.position, p.elevation + 0.9) for p in people]))
+        self.distance = np.sqrt(np.einsum("ij,ij->i", pm, pm)).tolist()
+        tan_h = cam.width / 2.0 / cam.fx
+        maybe = (pm[:, 2] > view.near - 1.5) & (np.abs(pm[:, 0]) <= (pm[:, 2] + 1.5) * tan_h + 2.0)
+        rows = np.flatnonzero(maybe).tolist()
+        if not rows:
+            return
+        self._slot = {i: j for j, i in enumerate(rows)}
+        people = [people[i] for i in rows]
+        phases = [phases[i] for i in rows]
+        shirts = [shirts[i] for i in rows]
+        n = len(rows)
+        points, _ = body_points(people, phases)
+        pc = view.to_cam(points.reshape(-1, 3))
         # Pixel x and y kept apart: reductions over (N, P) are far cheaper than over (N, P, 2).
-        x, y, z = (pc[:-n, k].reshape(n, -1) for k in range(3))
+        x, y, z = (pc[:, k].reshape(n, -1) for k in range(3))
         ok = z.min(axis=1) >= view.near
         zs = np.where(ok[:, None], z, 1.0)
-        cam = view.cam
         u, v = cam.fx * x / zs + cam.cx, cam.fy * y / zs + cam.cy
         chest = zs[:, _N : _N + _NT].mean(axis=1)
         heights = np.array([p.height for p in people])
@@ -228,10 +244,11 @@ class Figures:
         ext[:, 2:] = np.ceil(ext[:, 2:]) + 2
         box = np.clip(ext, 0, [cam.width, cam.height, cam.width, cam.height]).astype(int)
         ok &= (box[:, 2] > box[:, 0]) & (box[:, 3] > box[:, 1])
-        self.visible = ok.tolist()
+        for i, seen, b in zip(rows, ok.tolist(), box.tolist(), strict=True):
+            self.visible[i], self.box[i] = seen, b
+        self.activity = [p.activity for p in people]
         self.chest = chest.tolist()
         self.px = px.tolist()
-        self.box = box.tolist()
         # Fixed-point pixels relative to each patch's corner.
         fu, fv = (u - box[:, :1]) * SCALE, (v - box[:, 1:2]) * SCALE
         # Limbs and the mouth (a short horizontal bar) as thick segments with rounded ends.
@@ -289,6 +306,7 @@ class Figures:
         if not self.visible[i]:
             return
         x0, y0, x1, y1 = self.box[i]
+        i = self._slot[i]  # from here on: the row of the arrays
         oid = canvas.billboard_id(self.chest[i])
         patch = canvas.open_patch(x0, y0, x1, y1)
         px = self.px[i]
@@ -328,7 +346,7 @@ class Figures:
 
     def _held(self, patch: np.ndarray, i: int, px: float) -> None:
         """Small things in the right hand: a phone, a cloth."""
-        activity = self.people[i].activity
+        activity = self.activity[i]
         if activity == "phoning":
             w, h, col = 0.035 * px, 0.06 * px, (20, 20, 25, 0)
         elif activity == "wiping":

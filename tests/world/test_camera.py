@@ -140,3 +140,15 @@ def test_merged_wall_runs_give_every_wall_pixel_its_planes_depth() -> None:
     on_wall = (xn < -0.05) & (height > 0.05) & (height < 2.95) & (z < 16.0)
     assert on_wall.sum() > 10000
     assert np.allclose(depth[on_wall], z[on_wall], rtol=1e-3)
+
+
+def test_people_behind_the_camera_or_beside_it_leave_the_frame_unchanged() -> None:
+    ahead = {"id": 1, "activity": "standing", "position": [4.0, 0.0], "heading_deg": 180}
+    behind = {"id": 2, "activity": "wiping", "position": [-1.5, 0.3], "heading_deg": 0}
+    beside = {"id": 3, "activity": "phoning", "position": [0.3, 3.0], "heading_deg": 90}
+    img, depth, _ = render(people=[ahead])
+    img3, depth3, _ = render(people=[behind, ahead, beside])
+    assert np.array_equal(img, img3) and np.array_equal(depth, depth3)
+    # ... while the one ahead is drawn (the frame differs from the empty hall).
+    empty, _, _ = render()
+    assert not np.array_equal(img, empty)
