@@ -191,54 +191,31 @@ class People:
         dx = np.concatenate([[0.0], np.cumsum(v * 0.2 * np.cos(mid[1:]))])
         dy = np.concatenate([[0.0], np.cumsum(v * 0.2 * np.sin(mid[1:]))])
         rx, ry = robot.x + dx, robot.y + dy
+        out: list[float | None] = []
         cos_t, sin_t = np.cos(th), np.sin(th)
-        # Everyone who reacts, in one batch over (person, horizon step).
-        prefs: list[FloatArray | None] = []
-        rows: list[int] = []
-        row_pref: list[FloatArray] = []
         for mi, m in enumerate(self._movers):
             members = [i for i, k in enumerate(self._owner) if k == mi]
             if m.react == "none" or not members:
-                prefs.append(None)
-                continue
-            pref = m.preferred_velocity(o) if not m.done else np.zeros(2)
-            prefs.append(pref)
-            rows += members
-            row_pref += [pref] * len(members)
-        first: dict[int, tuple[float, float]] = {}  # person -> (smallest gap, ly there)
-        if rows:
-            pos = self.positions[rows]
-            pr = np.array(row_pref)
-            px = pos[:, :1] + pr[:, :1] * t
-            py = pos[:, 1:] + pr[:, 1:] * t
-            ex, ey = px - rx, py - ry
-            lx = cos_t * ex + sin_t * ey
-            ly = -sin_t * ex + cos_t * ey
-            gx = np.maximum(np.abs(lx) - 1.1 / 2.0, 0.0)
-            gy = np.maximum(np.abs(ly) - 0.5 / 2.0, 0.0)
-            radius = np.array([self.specs[i].radius for i in rows])
-            gap = np.hypot(gx, gy) - radius[:, None]
-            k = np.argmin(gap, axis=1)
-            r = np.arange(len(rows))
-            first = {
-                i: (g, y, kk)
-                for i, g, y, kk in zip(
-                    rows, gap[r, k].tolist(), ly[r, k].tolist(), k.tolist(), strict=True
-                )
-            }  # type: ignore[misc]
-        out: list[float | None] = []
-        for mi, m in enumerate(self._movers):
-            if prefs[mi] is None:
                 out.append(None)
                 continue
+            pref = m.preferred_velocity(o) if not m.done else np.zeros(2)
             hit_side: float | None = None
-            for i in (i for i, owner in enumerate(self._owner) if owner == mi):
-                g, y, kk = first[i]  # type: ignore[misc]
-                if g < o.react_gap:
+            for i in members:
+                spec = self.specs[i]
+                px = self.positions[i, 0] + pref[0] * t
+                py = self.positions[i, 1] + pref[1] * t
+                ex, ey = px - rx, py - ry
+                lx = cos_t * ex + sin_t * ey
+                ly = -sin_t * ex + cos_t * ey
+                gx = np.maximum(np.abs(lx) - 1.1 / 2.0, 0.0)
+                gy = np.maximum(np.abs(ly) - 0.5 / 2.0, 0.0)
+                gap = np.hypot(gx, gy) - spec.radius
+                k = int(np.argmin(gap))
+                if gap[k] < o.react_gap:
                     # Step toward the side of the robot's line the person is already on.
-                    side = 1.0 if y >= 0 else -1.0
+                    side = 1.0 if ly[k] >= 0 else -1.0
                     hit_side = side
-                    m.away = side * np.array([-math.sin(th[kk]), math.cos(th[kk])])
+                    m.away = side * np.array([-math.sin(th[k]), math.cos(th[k])])
                     break
             out.append(hit_side)
         return out
