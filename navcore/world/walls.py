@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from typing import TYPE_CHECKING
 
 import cv2
@@ -62,6 +63,11 @@ class WallPanels:
     @property
     def centres(self) -> FloatArray:
         return self.corners.mean(axis=1)
+
+    @cached_property
+    def points(self) -> FloatArray:
+        """(4 P + 16 P, 3) every corner, then every strip corner, for one projection."""
+        return np.concatenate([self.corners.reshape(-1, 3), self.strips.reshape(-1, 3)])
 
 
 def _strip(a: FloatArray, b: FloatArray, lo: FloatArray, hi: FloatArray) -> list[FloatArray]:
@@ -134,7 +140,7 @@ class WallFrame:
         self._oid: dict[int, int] = {}
         if n_p == 0:
             return
-        pc = view.to_cam(np.concatenate([P.corners.reshape(-1, 3), P.strips.reshape(-1, 3)]))
+        pc = view.to_cam(P.points)
         self.pc = pc
         z = pc[: 4 * n_p, 2].reshape(n_p, 4)
         x, y = pc[: 4 * n_p, 0].reshape(n_p, 4), pc[: 4 * n_p, 1].reshape(n_p, 4)
