@@ -32,10 +32,12 @@ class Canvas:
         xn: FloatArray,
         yn: FloatArray,
         ids: np.ndarray | None = None,
+        inv: np.ndarray | None = None,
     ) -> None:
         """background: (H, W, 3) uint8 RGB; floor_inv: (H, W) float32 inverse depth of the
         floor (0 where there is none); xn: (W,), yn: (H,) normalised pixel coordinates;
-        ids: an (H, W) uint16 buffer to reuse for the id image (cleared here)."""
+        ids, inv: (H, W) uint16 and float32 buffers to reuse for the id image and the
+        inverse depth (overwritten here)."""
         self.rgb = background.copy()
         if ids is None:
             ids = np.zeros(background.shape[:2], dtype=np.uint16)
@@ -43,7 +45,12 @@ class Canvas:
             ids.fill(0)
         self.ids = ids
         self.h, self.w = background.shape[:2]
-        self._inv = floor_inv.copy()  # inverse depth; billboards painted in patches go here
+        # Inverse depth; billboards painted in patches go here.
+        if inv is None:
+            self._inv = floor_inv.copy()
+        else:
+            np.copyto(inv, floor_inv)
+            self._inv = inv
         self._xn, self._yn = xn, yn
         self._planes: list[tuple[float, float, float]] = []
         self._boxes: list[list[int]] = []

@@ -101,6 +101,7 @@ class Renderer:
         }
         self.tiles = self._tiles()
         self._ids = np.zeros((h, w), dtype=np.uint16)
+        self._inv = np.zeros((h, w), dtype=np.float32)
 
     def _background(self) -> tuple[np.ndarray, np.ndarray]:
         """Floor inverse depth (H, W) float32 and the sky/floor background (H, W, 3)."""
@@ -184,8 +185,9 @@ class Renderer:
     ) -> tuple[np.ndarray, np.ndarray]:
         """(H, W, 3) uint8 RGB and (H, W) float32 depth [m] from the robot at ``pose``."""
         view = View(self.camera, pose.matrix4(), self.options.fog)
-        # The id image stays inside the renderer: one buffer serves every frame.
-        canvas = Canvas(self.background, self.floor_inv, self.xn, self.yn, self._ids)
+        # The id image and the inverse depth stay inside the renderer: one buffer each
+        # serves every frame.
+        canvas = Canvas(self.background, self.floor_inv, self.xn, self.yn, self._ids, self._inv)
         self._draw_tiles(canvas, view)
         walls = WallFrame(self.panels, self.panel_centres, view, self.options)
         self.prop_faces.project(view)
