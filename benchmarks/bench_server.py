@@ -83,6 +83,9 @@ class Phase:
     latencies: list[float] = field(default_factory=list)
     by_url: dict[str, list[float]] = field(default_factory=dict)
     errors: int = 0
+    sent_at: list[float] = field(default_factory=list)
+    lags: list[float] = field(default_factory=list)
+    """the load generator's own event-loop lag [s] (how late a 10 ms sleep wakes)"""
     seconds: float = 0.0
 
     @property
@@ -100,6 +103,12 @@ class Phase:
                 f"  ws: {len(self.frames)} clients, {statistics.median(fps):5.2f} frames/s "
                 f"(min {min(fps):5.2f}), missed median {statistics.median(self.missed):.0f}"
             )
+        if self.lags:
+            lag = np.array(self.lags) * 1e3
+            parts.append(
+                f"  load generator's loop lag: p50 {np.percentile(lag, 50):5.1f} ms, "
+                f"p99 {np.percentile(lag, 99):5.1f} ms, max {lag.max():5.1f} ms"
+            )
         if self.latencies:
             ms = np.array(self.latencies) * 1e3
             parts.append(
@@ -108,6 +117,16 @@ class Phase:
                 f"p99 {np.percentile(ms, 99):5.1f} ms (target < {P99_TARGET_MS:.0f}), "
                 f"errors {self.errors}"
             )
+            slow = np.array(self.latencies) * 1e3 > P99_TARGET_MS
+            if slow.any():
+                t = np.array(self.sent_at)
+                seconds = np.floor(t[slow] - t.min()).astype(int)
+                busiest = np.bincount(seconds)
+                parts.append(
+                    f"    over {P99_TARGET_MS:.0f} ms: {int(slow.sum())} requests in "
+                    f"{int((busiest > 0).sum())} of {int(np.ceil(t.max() - t.min()))} seconds "
+                    f"(most in one second: {int(busiest.max())})"
+                )
             for url, values in sorted(self.by_url.items()):
                 v = np.array(values) * 1e3
                 parts.append(
@@ -204,6 +223,7 @@ class Bench:
                 pool.put_nowait((reader, writer))
             dt = time.perf_counter() - t0
             phase.latencies.append(dt)
+            phase.sent_at.append(t0)
             phase.by_url.setdefault(url, []).append(dt)
 
         tasks: set[asyncio.Task[None]] = set()
@@ -222,6 +242,13 @@ class Bench:
         for _, writer in conns:
             writer.close()
 
+    async def lag_monitor(self, stop: asyncio.Event, phase: Phase) -> None:
+        """How late this process's event loop wakes: a latency figure includes it."""
+        while not stop.is_set():
+            t0 = time.perf_counter()
+            await asyncio.sleep(0.01)
+            phase.lags.append(time.perf_counter() - t0 - 0.01)
+
     async def phase(self, name: str, seconds: float, clients: int, rate: float) -> Phase:
         phase = Phase(name, seconds=seconds)
         stop = asyncio.Event()
@@ -230,6 +257,7 @@ class Bench:
         await asyncio.sleep(1.0)  # connected and streaming before the window opens
         counts[:] = [0] * (2 * clients)
         t0, l0 = await self.loop_counters()
+        workers.append(asyncio.create_task(self.lag_monitor(stop, phase)))
         if rate > 0:
             workers.append(asyncio.create_task(self.rest_load(stop, rate, phase)))
         await asyncio.sleep(seconds)

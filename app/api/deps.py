@@ -1,7 +1,7 @@
 """Typed dependencies: the settings, a database session, the nav service, the operator.
 
-The cheap ones are ``async`` so that FastAPI runs them on the event loop instead of
-hopping to the thread pool for every request.
+The cheap ones (the database session too) are ``async`` so that FastAPI runs them on
+the event loop instead of hopping to the thread pool for every request.
 
 ``ReaderDep`` guards reads (open on loopback, the token from elsewhere); ``OperatorDep``
 guards writes (the bearer token; without a configured token, loopback clients in
@@ -11,7 +11,7 @@ development). Missing credentials give 401, a wrong token 403.
 from __future__ import annotations
 
 import asyncio
-from collections.abc import Iterator
+from collections.abc import AsyncIterator
 from dataclasses import dataclass
 from typing import Annotated, Any
 
@@ -35,9 +35,16 @@ async def get_settings(conn: HTTPConnection) -> Settings:
     return conn.app.state.settings
 
 
-def get_session(request: Request) -> Iterator[Session]:
-    with Session(request.app.state.engine) as session:
+async def get_session(request: Request) -> AsyncIterator[Session]:
+    """A session for one request. Made and closed on the event loop (making one does no
+    I/O; closing returns its connection to the pool), so that a sync endpoint costs one
+    hop to the thread pool instead of three (enter, endpoint, exit): under load each hop
+    waits for a worker thread to be scheduled."""
+    session = Session(request.app.state.engine)
+    try:
         yield session
+    finally:
+        session.close()
 
 
 async def get_service(conn: HTTPConnection) -> NavService:

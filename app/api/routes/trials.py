@@ -150,11 +150,17 @@ def read_trial(trial_id: TrialId, session: SessionDep, service: ServiceDep) -> A
         .where(OperatorEvent.trial_id == trial_id)
         .order_by(col(OperatorEvent.id))
     ).all()
-    samples = session.exec(
-        select(func.count()).select_from(Sample).where(Sample.trial_id == trial_id)
-    ).one()
-    selections = session.exec(
-        select(func.count()).select_from(SelectionEntry).where(SelectionEntry.trial_id == trial_id)
+    samples, selections = session.exec(  # both counts in one statement
+        select(
+            select(func.count())
+            .select_from(Sample)
+            .where(Sample.trial_id == trial_id)
+            .scalar_subquery(),
+            select(func.count())
+            .select_from(SelectionEntry)
+            .where(SelectionEntry.trial_id == trial_id)
+            .scalar_subquery(),
+        )
     ).one()
     detail = TrialDetail.model_validate(
         trial,
