@@ -240,16 +240,26 @@ function updatePanels(s) {
       el("a", { href: `trial.html?id=${id}`, text: `trial #${id}` }),
     );
     info.className = "muted";
-    // the stored record has the final metrics (computed from the whole log)
-    api(`/api/trials/${id}`, { what: `trial #${id}` })
-      .then((t) => {
-        if (finalShown !== id) return;
-        info.append(el("span", { text: ` · ${t.status}${t.outcome ? ` (${t.outcome})` : ""}, final metrics:` }));
-        metrics.replaceChildren(metricsList(t));
-      })
-      .catch((err) => report(err));
+    showFinal(id, info, metrics, 0);
   }
   pad.showMode(s.mode, s.manual_clients);
+}
+
+// The stored record has the final metrics (computed from the whole log). The nav loop's
+// writer stores them a moment after the live state says the trial ended; until then the
+// record still says "running", so ask again (a few times, a quarter second apart).
+function showFinal(id, info, metrics, attempt) {
+  api(`/api/trials/${id}`, { what: `trial #${id}` })
+    .then((t) => {
+      if (finalShown !== id) return;
+      if (t.status === "running" && attempt < 40) {
+        setTimeout(() => showFinal(id, info, metrics, attempt + 1), 250);
+        return;
+      }
+      info.append(el("span", { text: ` · ${t.status}${t.outcome ? ` (${t.outcome})` : ""}, final metrics:` }));
+      metrics.replaceChildren(metricsList(t));
+    })
+    .catch((err) => report(err));
 }
 
 // ------------------------------------------------------------------ actions
