@@ -53,7 +53,7 @@ from app.core.config import Settings
 from app.core.db import REPO_ROOT
 from app.nav import commands as c
 from app.nav.service import LoopStats, _resolve
-from app.nav.snapshot import Snapshot, TickSink
+from app.nav.snapshot import Snapshot, TickSink, publish_to
 from app.storage.writer import WriterStats
 
 log = logging.getLogger(__name__)
@@ -525,11 +525,7 @@ class NavProcess:
             self.latest = snap
             if self._info is not None:
                 _resolve(self._ready, None)
-            for sink in self._sinks:
-                try:
-                    sink.publish(snap)
-                except Exception:
-                    log.exception("tick sink %r failed", sink)
+            publish_to(self._sinks, snap)
         elif kind == "reply":
             _, ident, ok, value = message
             future = self._pending.pop(ident, None)

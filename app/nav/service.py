@@ -32,7 +32,7 @@ import numpy as np
 
 from app.nav import commands as c
 from app.nav.factory import NavFactory
-from app.nav.snapshot import Snapshot, TickSink, build_snapshot
+from app.nav.snapshot import Snapshot, TickSink, build_snapshot, publish_to
 from app.nav.trial import TrialRun
 from app.storage.records import (
     EventRecord,
@@ -360,11 +360,7 @@ class NavService:
         self.latest = snap
         if not self._ready.done():  # start() returns once there is a first state to read
             _resolve(self._ready, None)
-        for sink in self._sinks:
-            try:
-                sink.publish(snap)
-            except Exception:
-                log.exception("tick sink %r failed", sink)
+        publish_to(self._sinks, snap)
 
     def _context(self) -> dict[str, Any]:
         trial = self.trial

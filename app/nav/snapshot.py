@@ -10,6 +10,7 @@ Sinks that need the full arrays (the 3D view) read ``Snapshot.result``.
 from __future__ import annotations
 
 import json
+import logging
 import math
 import time
 from collections.abc import Mapping
@@ -20,6 +21,8 @@ import numpy as np
 
 from navcore.pipeline_types import TickResult
 from navcore.types import SensorFrame, VelocityCommand
+
+log = logging.getLogger(__name__)
 
 MAX_POINTS = 60
 """most points sent per path"""
@@ -39,6 +42,15 @@ class TickSink(Protocol):
     """Receives every tick's snapshot on the nav thread; must return quickly."""
 
     def publish(self, snapshot: Snapshot) -> None: ...
+
+
+def publish_to(sinks: list[TickSink], snapshot: Snapshot) -> None:
+    """Hand ``snapshot`` to each sink; a sink that fails is logged and the others go on."""
+    for sink in sinks:
+        try:
+            sink.publish(snapshot)
+        except Exception:
+            log.exception("tick sink %r failed", sink)
 
 
 def _f(x: Any, digits: int = 3) -> float | None:

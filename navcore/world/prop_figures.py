@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import cv2
 import numpy as np
@@ -191,18 +191,9 @@ class PropFigure:
             if plane is None:
                 continue
             col = (colors[j][0], colors[j][1], colors[j][2])
-            if zmin[j] < near:
-                p = clip_near(p, near)
-                if len(p) < 3:
-                    continue
-                oid = canvas.new_id(plane)
-                canvas.polygon(view.uv(p), col, oid)
-            else:
-                oid = canvas.new_id(plane)
-                x0, y0, x1, y1 = box[j].tolist()
-                if canvas.grow(oid, x0, y0, x1, y1):
-                    canvas.fill(fix[j], col, oid)
-            drawn[faces.names[k]] = oid
+            oid = _paint_face(canvas, view, p, plane, col, zmin[j] < near, box[j].tolist(), fix[j])
+            if oid is not None:
+                drawn[faces.names[k]] = oid
         return drawn
 
     def draw(self, canvas: Canvas, view: View, batch: FaceBatch | None = None) -> None:
@@ -419,20 +410,40 @@ class FaceBatch:
             plane = plane_coefficients(p)
             if plane is None:
                 continue
-            col = self.colors[j]
-            if self.zmin[j] < near:
-                p = clip_near(p, near)
-                if len(p) < 3:
-                    continue
-                oid = canvas.new_id(plane)
-                canvas.polygon(view.uv(p), col, oid)
-            else:
-                oid = canvas.new_id(plane)
-                x0, y0, x1, y1 = self.box[j]
-                if canvas.grow(oid, x0, y0, x1, y1):
-                    canvas.fill(self.fix[j], col, oid)
-            drawn[faces.names[j - first]] = oid
+            clipped = self.zmin[j] < near
+            oid = _paint_face(
+                canvas, view, p, plane, self.colors[j], clipped, self.box[j], self.fix[j]
+            )
+            if oid is not None:
+                drawn[faces.names[j - first]] = oid
         return drawn
+
+
+def _paint_face(
+    canvas: Canvas,
+    view: View,
+    p: FloatArray,
+    plane: Any,
+    color: Color,
+    clipped: bool,
+    box: list[float],
+    fix: Any,
+) -> int | None:
+    """Paint one box face (camera-frame corners ``p``); its id, or None when the near
+    plane clips it away. A face crossing the near plane is clipped and drawn as a polygon;
+    one in front of it uses its fixed-point corners ``fix`` inside the screen ``box``."""
+    if clipped:
+        p = clip_near(p, view.near)
+        if len(p) < 3:
+            return None
+        oid = canvas.new_id(plane)
+        canvas.polygon(view.uv(p), color, oid)
+        return oid
+    oid = canvas.new_id(plane)
+    x0, y0, x1, y1 = box
+    if canvas.grow(oid, x0, y0, x1, y1):
+        canvas.fill(fix, color, oid)
+    return oid
 
 
 _BUSH = ((0.0, 0.15, 1.0), (-0.45, -0.1, 0.75), (0.45, -0.05, 0.75), (0.0, -0.45, 0.8))
