@@ -8,6 +8,10 @@ there are more than ``max_count`` clusters, farthest-point selection keeps the m
 different ones (starting from the cheapest); when there are fewer than ``min_count``, the
 remaining paths most different from those kept are added while they differ by more than
 ``distinct``.
+
+Only the distances to leaders and to chosen paths are ever read, so the planner passes a
+``HausdorffColumns``, which computes a column (one path against all) when it is first
+read: the same numbers as ``pairwise_hausdorff``, for the few columns needed.
 """
 
 from __future__ import annotations
@@ -65,8 +69,43 @@ def pairwise_hausdorff(sets: FloatArray) -> FloatArray:
     return np.sqrt(np.maximum(directed, directed.T))
 
 
+class HausdorffColumns:
+    """The (P, P) ``pairwise_hausdorff`` matrix of (P, n, 2) point sets, computed a column
+    at a time on first use (``select_representatives`` reads only a few columns).
+
+    ``self[rows, j]`` and ``self[np.ix_(rows, cols)]`` index it like the array; a column
+    holds exactly the values of ``pairwise_hausdorff``'s (same squared distances, same
+    reductions)."""
+
+    def __init__(self, sets: FloatArray) -> None:
+        self.sets = np.asarray(sets, dtype=np.float64)
+        P, n, _ = self.sets.shape
+        self._rows = self.sets.reshape(P * n, 2)  # rows (i, a)
+        self._cols: dict[int, FloatArray] = {}
+
+    def column(self, j: int) -> FloatArray:
+        """(P,) distances of every set to set ``j``."""
+        col = self._cols.get(j)
+        if col is None:
+            P, n, _ = self.sets.shape
+            d2 = cdist(self._rows, self.sets[j], "sqeuclidean").reshape(P, n, n)  # [i, a, b]
+            to_j = d2.min(axis=2).max(axis=1)  # farthest point of i from set j
+            from_j = d2.min(axis=1).max(axis=1)  # farthest point of j from set i
+            col = self._cols[j] = np.sqrt(np.maximum(to_j, from_j))
+        return col
+
+    def __getitem__(self, key: Any) -> FloatArray:
+        rows, cols = key
+        if isinstance(cols, np.ndarray) and cols.ndim == 2:  # np.ix_(rows, cols)
+            r = np.asarray(rows).reshape(-1)
+            return np.stack([self.column(int(j))[r] for j in cols.reshape(-1)], axis=1)
+        if np.ndim(cols) == 0:
+            return self.column(int(cols))[rows]
+        return np.stack([self.column(int(j))[rows] for j in cols], axis=-1)
+
+
 def select_representatives(
-    dist: FloatArray,
+    dist: FloatArray | HausdorffColumns,
     costs: FloatArray,
     *,
     threshold: float,
@@ -76,7 +115,8 @@ def select_representatives(
 ) -> list[int]:
     """Indices of the kept paths, the most different first.
 
-    dist: (P, P) pairwise distances [m]; costs: (P,) path costs (the cheapest leads).
+    dist: (P, P) pairwise distances [m] (or ``HausdorffColumns``); costs: (P,) path
+    costs (the cheapest leads).
     """
     P = len(costs)
     if P == 0:
@@ -94,7 +134,11 @@ def select_representatives(
 
 
 def _farthest_first(
-    dist: FloatArray, pool: list[int], chosen: list[int], count: int, distinct: float
+    dist: FloatArray | HausdorffColumns,
+    pool: list[int],
+    chosen: list[int],
+    count: int,
+    distinct: float,
 ) -> list[int]:
     """Grow ``chosen`` from ``pool`` (in priority order) by farthest-point selection up to
     ``count``, taking only members farther than ``distinct`` from everything chosen."""

@@ -40,7 +40,7 @@ from navcore.planning.anchors import sample_anchors
 from navcore.planning.astar import GridSearch
 from navcore.planning.base import PLANNERS
 from navcore.planning.clustering import (
-    pairwise_hausdorff,
+    HausdorffColumns,
     path_prefixes,
     select_representatives,
 )
@@ -182,7 +182,7 @@ class MultiPathPlanner:
         costs = _polyline_costs(paths, checker)
         prefixes = path_prefixes(paths, o.cluster_horizon, _PREFIX_SPACING)
         chosen = select_representatives(
-            pairwise_hausdorff(prefixes),
+            HausdorffColumns(prefixes),
             costs,
             threshold=o.cluster_threshold,
             min_count=o.min_candidates,

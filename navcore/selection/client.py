@@ -19,14 +19,15 @@ import asyncio
 import logging
 import time
 from dataclasses import dataclass, replace
-from typing import Any
-
-import httpx
+from typing import TYPE_CHECKING, Any
 
 from navcore.errors import InvalidAnswer, SelectorUnavailable
 from navcore.selection.encoding import jpeg_data_url
 from navcore.selection.parser import ParsedAnswer, parse_answer
 from navcore.selection.prompts import answer_schema
+
+if TYPE_CHECKING:
+    import httpx
 
 log = logging.getLogger(__name__)
 
@@ -114,6 +115,9 @@ class VLMClient:
 
         Raises SelectorUnavailable (unreachable, too slow, refused) or InvalidAnswer.
         """
+        import httpx  # here, not at module import: a trial with a built-in selector never
+        # sends a request, and httpx takes a third of a second to import
+
         o = self.options
         body = self.payload(jpeg, prompt, num_paths)
         t_start = time.perf_counter()

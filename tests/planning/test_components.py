@@ -14,6 +14,7 @@ from navcore.geometry import hausdorff
 from navcore.planning.anchors import sample_anchors
 from navcore.planning.astar import GridSearch
 from navcore.planning.clustering import (
+    HausdorffColumns,
     pairwise_hausdorff,
     path_prefix,
     path_prefixes,
@@ -218,3 +219,26 @@ def test_window_exit_lies_on_the_window_edge_toward_the_goal(gx, gy):
     # On the line start -> goal.
     assert abs(e[0] * gy - e[1] * gx) <= 1e-6 * max(1.0, np.hypot(gx, gy))
     assert np.dot(e, goal) > 0
+
+
+@given(point_sets)
+def test_hausdorff_columns_equal_the_pairwise_matrix(sets):
+    arr = np.array(sets, dtype=np.float64)
+    full = pairwise_hausdorff(arr)
+    lazy = HausdorffColumns(arr)
+    for j in reversed(range(len(arr))):
+        assert np.array_equal(lazy.column(j), full[:, j])
+    rows, cols = [len(arr) - 1, 0], [0, len(arr) - 1]
+    assert np.array_equal(lazy[np.ix_(rows, cols)], full[np.ix_(rows, cols)])
+    assert np.array_equal(lazy[1 % len(arr), cols], full[1 % len(arr), cols])
+
+
+@given(st.integers(0, 10_000))
+def test_representatives_from_lazy_columns_equal_those_from_the_matrix(seed):
+    rng = np.random.default_rng(seed)
+    P = int(rng.integers(1, 25))
+    sets = np.cumsum(rng.normal(0.0, 0.4, (P, 9, 2)), axis=1)
+    costs = rng.uniform(1.0, 3.0, P)
+    kw = dict(threshold=0.8, min_count=3, max_count=6, distinct=0.3)
+    expected = select_representatives(pairwise_hausdorff(sets), costs, **kw)
+    assert select_representatives(HausdorffColumns(sets), costs, **kw) == expected
