@@ -29,6 +29,7 @@ from app.nav.factory import NavFactory
 from app.nav.host import NavHost
 from app.nav.hub import StreamHub
 from app.nav.process import NavProcess
+from app.storage.cache import CommitCounter, ReadCache
 from app.storage.images import ImageStore
 
 log = logging.getLogger(__name__)
@@ -53,6 +54,11 @@ def create_app(
         hub = StreamHub(settings.STREAM_QUEUE)
         app.state.engine, app.state.hub = engine, hub
         app.state.images = ImageStore(settings.DATA_DIR / "images")
+        app.state.commits = CommitCounter(engine)
+        app.state.read_cache = ReadCache(
+            lambda: (app.state.commits.value, getattr(app.state.service, "db_commits", 0)),
+            ttl=settings.READ_CACHE_TTL,
+        )
         in_process = factory is not None or not settings.NAV_PROCESS
         try:
             if in_process:

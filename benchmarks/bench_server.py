@@ -21,6 +21,10 @@ The server runs the nav loop in a child process by default; ``--mode both`` (the
 also measures it with the loop in the API's process, as the reference, and prints the
 ratio of the two REST p99 figures.
 
+``--api-cpu`` measures instead what one request costs the API process in CPU, by URL,
+with the read cache off (``ETIQUETTE_READ_CACHE_TTL=0``, the reference) and on, in the
+same run: sequential requests at a poller's pace while a trial runs.
+
 The machine may be shared: repeat (``--repeat``), and read the medians.
 """
 
@@ -58,9 +62,12 @@ def free_port() -> int:
         return int(s.getsockname()[1])
 
 
-def start_server(port: int, data_dir: str, cpu: int | None, mode: str) -> subprocess.Popen[bytes]:
+def start_server(
+    port: int, data_dir: str, cpu: int | None, mode: str, extra: dict[str, str] | None = None
+) -> subprocess.Popen[bytes]:
     env = {
         **os.environ,
+        **(extra or {}),
         "ETIQUETTE_DATA_DIR": data_dir,
         "ETIQUETTE_OPERATOR_TOKEN": TOKEN,
         "ETIQUETTE_SPEED": "1",
@@ -84,6 +91,8 @@ class Phase:
     by_url: dict[str, list[float]] = field(default_factory=dict)
     errors: int = 0
     sent_at: list[float] = field(default_factory=list)
+    cpu: tuple[float, ...] = ()
+    """CPU use of the server's process and of its nav child [cores]"""
     lags: list[float] = field(default_factory=list)
     """the load generator's own event-loop lag [s] (how late a 10 ms sleep wakes)"""
     seconds: float = 0.0
@@ -97,6 +106,11 @@ class Phase:
             f"{self.name:<22} ticks {self.ticks:4d}  late {self.late:3d} "
             f"({100 * self.late_ratio:5.2f} %, target < {100 * LATE_TARGET:.0f} %)"
         ]
+        if self.cpu:
+            parts.append(
+                f"  cpu: API process {100 * self.cpu[0]:3.0f} %, nav child "
+                f"{100 * self.cpu[1]:3.0f} % of a core"
+            )
         if self.frames:
             fps = [f / self.seconds for f in self.frames]
             parts.append(
@@ -137,8 +151,10 @@ class Phase:
 
 
 class Bench:
-    def __init__(self, port: int) -> None:
+    def __init__(self, port: int, pid: int | None = None) -> None:
         self.port = port
+        self.pid = pid
+        """the server's process (its CPU per phase is reported, the nav child's apart)"""
         self.base = f"http://127.0.0.1:{port}"
         self.ws_url = f"ws://127.0.0.1:{port}/api/live"
         self.http = httpx.AsyncClient(base_url=self.base, timeout=10)
@@ -249,6 +265,27 @@ class Bench:
             await asyncio.sleep(0.01)
             phase.lags.append(time.perf_counter() - t0 - 0.01)
 
+    def server_cpu(self) -> tuple[float, float]:
+        """CPU seconds so far of the server's process and of its children (the nav
+        process when it runs apart)."""
+        if self.pid is None:
+            return (0.0, 0.0)
+        children: list[int] = []
+        for task in os.listdir(f"/proc/{self.pid}/task"):
+            try:
+                with open(f"/proc/{self.pid}/task/{task}/children") as f:
+                    children += [int(c) for c in f.read().split()]
+            except OSError:
+                continue
+
+        def cpu(pid: int) -> float:
+            try:
+                return process_cpu(pid)
+            except OSError:  # gone
+                return 0.0
+
+        return cpu(self.pid), sum(cpu(c) for c in children)
+
     async def phase(self, name: str, seconds: float, clients: int, rate: float) -> Phase:
         phase = Phase(name, seconds=seconds)
         stop = asyncio.Event()
@@ -257,11 +294,14 @@ class Bench:
         await asyncio.sleep(1.0)  # connected and streaming before the window opens
         counts[:] = [0] * (2 * clients)
         t0, l0 = await self.loop_counters()
+        cpu0, wall0 = self.server_cpu(), time.perf_counter()
         workers.append(asyncio.create_task(self.lag_monitor(stop, phase)))
         if rate > 0:
             workers.append(asyncio.create_task(self.rest_load(stop, rate, phase)))
         await asyncio.sleep(seconds)
         t1, l1 = await self.loop_counters()
+        cpu1, wall1 = self.server_cpu(), time.perf_counter()
+        phase.cpu = tuple((b - a) / (wall1 - wall0) for a, b in zip(cpu0, cpu1, strict=True))
         phase.frames = counts[0::2]
         phase.missed = counts[1::2]
         stop.set()
@@ -277,7 +317,7 @@ async def run(args: argparse.Namespace, mode: str) -> list[Phase]:
         try:
             if args.client_cpu is not None and args.client_cpu >= 0:
                 os.sched_setaffinity(0, {args.client_cpu})
-            bench = Bench(port)
+            bench = Bench(port, proc.pid)
             await bench.wait_up()
             stop = asyncio.Event()
             driver = asyncio.create_task(bench.keep_navigating(stop))
@@ -299,6 +339,72 @@ async def run(args: argparse.Namespace, mode: str) -> list[Phase]:
         finally:
             proc.terminate()
             proc.wait(30)
+
+
+def process_cpu(pid: int) -> float:
+    """User + system CPU seconds of one process (not its children)."""
+    with open(f"/proc/{pid}/stat") as f:
+        fields = f.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+async def api_cpu_run(args: argparse.Namespace, ttl: str) -> dict[str, float]:
+    """CPU of the API process per request [ms], by URL, with the read cache's ttl."""
+    port = free_port()
+    with tempfile.TemporaryDirectory(prefix="etiquette-bench-") as data:
+        proc = start_server(
+            port, data, args.server_cpu, "process", {"ETIQUETTE_READ_CACHE_TTL": ttl}
+        )
+        try:
+            bench = Bench(port)
+            await bench.wait_up()
+            stop = asyncio.Event()
+            driver = asyncio.create_task(bench.keep_navigating(stop))
+            await asyncio.sleep(3.0)
+            urls = ["/api/state", "/api/health", "/api/trials?limit=20", "/api/scenarios"]
+            urls.append(f"/api/trials/{bench.trial_id}")
+            # what the process spends with no requests (receiving the child's ticks)
+            c0, t0 = process_cpu(proc.pid), time.perf_counter()
+            await asyncio.sleep(2.0)
+            idle = (process_cpu(proc.pid) - c0) / (time.perf_counter() - t0)
+            per_request: dict[str, float] = {}
+            for url in urls:
+                c0, t0 = process_cpu(proc.pid), time.perf_counter()
+                for _ in range(args.api_requests):
+                    (await bench.http.get(url)).raise_for_status()
+                    await asyncio.sleep(0.01)  # a poller's pace, so the cache sees commits
+                used = process_cpu(proc.pid) - c0 - idle * (time.perf_counter() - t0)
+                per_request[url.split("?")[0].replace(str(bench.trial_id), "{id}")] = (
+                    1e3 * used / args.api_requests
+                )
+            stop.set()
+            await driver
+            await bench.http.aclose()
+            return per_request
+        finally:
+            proc.terminate()
+            proc.wait(30)
+
+
+def api_cpu(args: argparse.Namespace) -> int:
+    """The API process's CPU per request, read cache off (reference) and on, same run."""
+    off = asyncio.run(api_cpu_run(args, "0"))
+    on = asyncio.run(api_cpu_run(args, str(args.cache_ttl)))
+    print(
+        f"API process CPU per request [ms], {args.api_requests} sequential requests per URL "
+        f"while a trial runs (idle CPU subtracted)"
+    )
+    print(f"  {'url':<22} {'cache off':>9} {'cache on':>9} {'off / on':>8}")
+    for url in off:
+        print(f"  {url:<22} {off[url]:9.2f} {on[url]:9.2f} {off[url] / max(on[url], 1e-3):7.1f}x")
+    total_off, total_on = sum(off.values()), sum(on.values())
+    print(
+        f"  {'one of each':<22} {total_off:9.2f} {total_on:9.2f} "
+        f"{total_off / max(total_on, 1e-3):7.1f}x   "
+        f"(100 req/s of this mix: {total_off * 20 / 10:.0f} % / {total_on * 20 / 10:.0f} % "
+        "of a core)"
+    )
+    return 0
 
 
 def p99_ms(phase: Phase) -> float:
@@ -331,7 +437,17 @@ def main() -> int:
         default=0 if cpus > 1 else None,
         help="pin the load generator to this CPU; -1 = not pinned",
     )
+    parser.add_argument(
+        "--api-cpu",
+        action="store_true",
+        help="instead of the load phases: the API process's CPU per request by URL, with "
+        "the read cache off (the reference) and on",
+    )
+    parser.add_argument("--api-requests", type=int, default=200)
+    parser.add_argument("--cache-ttl", type=float, default=1.0)
     args = parser.parse_args()
+    if args.api_cpu:
+        return api_cpu(args)
     modes = ("thread", "process") if args.mode == "both" else (args.mode,)
     results: dict[str, list[list[Phase]]] = {m: [] for m in modes}
     for i in range(args.repeat):

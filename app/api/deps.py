@@ -25,6 +25,7 @@ from app.core.security import client_is_loopback, token_matches
 from app.nav.commands import Command, ServiceUnavailable
 from app.nav.hub import StreamHub
 from app.nav.service import NavService
+from app.storage.cache import ReadCache
 from app.storage.images import ImageStore
 from app.storage.writer import DbWriter
 
@@ -66,12 +67,17 @@ async def get_images(conn: HTTPConnection) -> ImageStore:
     return conn.app.state.images
 
 
+async def get_read_cache(conn: HTTPConnection) -> ReadCache:
+    return conn.app.state.read_cache
+
+
 SettingsDep = Annotated[Settings, Depends(get_settings)]
 SessionDep = Annotated[Session, Depends(get_session)]
 ServiceDep = Annotated[NavService, Depends(get_service)]
 HubDep = Annotated[StreamHub, Depends(get_hub)]
 WriterDep = Annotated[DbWriter, Depends(get_writer)]
 ImagesDep = Annotated[ImageStore, Depends(get_images)]
+ReadCacheDep = Annotated[ReadCache, Depends(get_read_cache)]
 CredentialsDep = Annotated[HTTPAuthorizationCredentials | None, Depends(bearer_scheme)]
 
 

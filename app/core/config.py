@@ -86,6 +86,10 @@ class Settings(BaseSettings):
     COMMAND_TIMEOUT: float = Field(default=30.0, gt=0.0)
     """how long a request waits for the nav thread to apply its command [s]"""
 
+    READ_CACHE_TTL: float = Field(default=1.0, ge=0.0, le=3600.0)
+    """polled reads (trial list, one trial) are answered from memory until the next commit,
+    for at most this long [s] (another process writing to the same database); 0 = off"""
+
     WRITER_INTERVAL: float = Field(default=0.25, gt=0.0)
     """the database writer flushes at least this often [s]"""
     WRITER_RETRY: float = Field(default=0.5, gt=0.0)

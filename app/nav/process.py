@@ -10,10 +10,12 @@ The child (``child_main``) runs a ``NavHost``: the database writer, the nav serv
 the 3D view, all as before. The parent (``NavProcess``) stands in for the service towards
 the API: ``submit`` pickles the command over a pipe and returns a future that the child's
 reply resolves; every tick the child sends the snapshot's JSON and a small mirror of the
-service state (mode, trial, live metrics, loop and writer figures), so reads never wait
-for the child. Messages, parent -> child:
+service state (mode, trial, live metrics, loop and writer figures, the count of database
+commits its engine made), so reads never wait for the child. The commit count (also in
+every reply) tells the API's read cache (``app.storage.cache``) that the child wrote. Messages, parent -> child:
 
-    ("cmd", id, Command)         apply between ticks; answered by ("reply", id, ok, value)
+    ("cmd", id, Command)         apply between ticks; answered by
+                                 ("reply", id, ok, value, commits)
     ("flush", id, timeout)       wait until the writer wrote everything queued; reply
     ("stop",)                    shut down (a running trial ends as aborted)
 
@@ -54,6 +56,7 @@ from app.core.db import REPO_ROOT
 from app.nav import commands as c
 from app.nav.service import LoopStats, _resolve
 from app.nav.snapshot import Snapshot, TickSink, publish_to
+from app.storage.cache import CommitCounter
 from app.storage.writer import WriterStats
 
 log = logging.getLogger(__name__)
@@ -139,15 +142,16 @@ class _Outbox:
                 raise
             ident = message[1]
             error = c.CommandError(f"the reply could not be sent: {type(exc).__name__}: {exc}")
-            self._conn.send(("reply", ident, False, error))
+            self._conn.send(("reply", ident, False, error, message[4]))
 
 
 class _PipeSink:
     """Tick sink of the child's service: snapshot + mirror into the outbox."""
 
-    def __init__(self, host: Any, outbox: _Outbox) -> None:
+    def __init__(self, host: Any, outbox: _Outbox, commits: CommitCounter) -> None:
         self.host = host
         self.outbox = outbox
+        self.commits = commits
         self._slow_at = -float("inf")
         self._backend: Any = object()
         self._image_version: int | None = None
@@ -164,6 +168,7 @@ class _PipeSink:
             if trial is None
             else {"trial_id": trial.trial_id, "metrics": dict(trial.latest), "t": trial.elapsed()},
             "counts": service.counts(),
+            "db_commits": self.commits.value,
         }
         now = time.monotonic()
         if now - self._slow_at >= SLOW_MIRROR_PERIOD:
@@ -205,9 +210,10 @@ def child_main(conn: Connection, settings: Settings, log_level: int = logging.IN
 
     outbox = _Outbox(conn)
     engine = make_engine(settings)
+    commits = CommitCounter(engine)
     host = NavHost(settings, engine)
     try:
-        host.start(sinks=[_PipeSink(host, outbox)])
+        host.start(sinks=[_PipeSink(host, outbox, commits)])
     except BaseException as exc:
         outbox.put(("failed", _picklable(exc)))
         outbox.close()
@@ -225,7 +231,7 @@ def child_main(conn: Connection, settings: Settings, log_level: int = logging.IN
         )
     )
     try:
-        _serve(conn, host, outbox)
+        _serve(conn, host, outbox, commits)
     finally:
         host.stop()
         engine.dispose()
@@ -234,16 +240,17 @@ def child_main(conn: Connection, settings: Settings, log_level: int = logging.IN
         conn.close()
 
 
-def _serve(conn: Connection, host: Any, outbox: _Outbox) -> None:
+def _serve(conn: Connection, host: Any, outbox: _Outbox, commits: CommitCounter) -> None:
     def reply(ident: int, future: Future[Any]) -> None:
         error = future.exception()
         if error is None:
-            outbox.put(("reply", ident, True, future.result()))
+            outbox.put(("reply", ident, True, future.result(), commits.value))
         else:
-            outbox.put(("reply", ident, False, _picklable(error)))
+            outbox.put(("reply", ident, False, _picklable(error), commits.value))
 
     def flush(ident: int, timeout: float) -> None:
-        outbox.put(("reply", ident, True, host.writer.wait_idle(timeout)))
+        done = host.writer.wait_idle(timeout)
+        outbox.put(("reply", ident, True, done, commits.value))
 
     while True:
         try:
@@ -328,6 +335,8 @@ class NavProcess:
         self.latest: Snapshot | None = None
         self.exitcode: int | None = None
         self._mirror: dict[str, Any] = {}
+        self.db_commits = 0
+        """database commits the child has made (from its mirror and replies)"""
         self._map: dict[str, Any] | None = None
         self._info: dict[str, Any] | None = None
         self._jpeg: tuple[int, bytes] | None = None
@@ -521,13 +530,15 @@ class NavProcess:
         if kind == "snap":
             _, seq, text, mirror = message
             self._mirror = {**self._mirror, **mirror}
+            self.db_commits = max(self.db_commits, int(mirror.get("db_commits", 0)))
             snap = Snapshot(seq=seq, data=json.loads(text), text=text)
             self.latest = snap
             if self._info is not None:
                 _resolve(self._ready, None)
             publish_to(self._sinks, snap)
         elif kind == "reply":
-            _, ident, ok, value = message
+            _, ident, ok, value, commits = message
+            self.db_commits = max(self.db_commits, int(commits))
             future = self._pending.pop(ident, None)
             if future is not None and ok:
                 _resolve(future, value)

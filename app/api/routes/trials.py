@@ -5,10 +5,18 @@ from __future__ import annotations
 from typing import Annotated, Any
 
 from fastapi import APIRouter, HTTPException, Path, Query, Request, status
-from fastapi.responses import StreamingResponse
+from fastapi.responses import Response, StreamingResponse
 from sqlmodel import col, func, select
 
-from app.api.deps import OperatorDep, ReaderDep, ServiceDep, SessionDep, SettingsDep, run_command
+from app.api.deps import (
+    OperatorDep,
+    ReadCacheDep,
+    ReaderDep,
+    ServiceDep,
+    SessionDep,
+    SettingsDep,
+    run_command,
+)
 from app.models import (
     EventPublic,
     OperatorEvent,
@@ -118,8 +126,9 @@ async def stop_trial(
 
 
 @router.get("", response_model=TrialsPublic)
-def read_trials(
+async def read_trials(
     session: SessionDep,
+    cache: ReadCacheDep,
     offset: Annotated[int, Query(ge=0, le=2_147_483_647)] = 0,
     limit: Annotated[int, Query(ge=1, le=1000)] = 50,
     scenario: Annotated[str | None, Query(max_length=100)] = None,
@@ -127,53 +136,67 @@ def read_trials(
     status_: Annotated[TrialStatus | None, Query(alias="status")] = None,
 ) -> Any:
     """Trials, newest first, filtered by scenario, method and status."""
-    where = []
-    if scenario is not None:
-        where.append(Trial.scenario == scenario)
-    if method is not None:
-        where.append(Trial.method == method)
-    if status_ is not None:
-        where.append(Trial.status == status_)
-    count = session.exec(select(func.count()).select_from(Trial).where(*where)).one()
-    rows = session.exec(
-        select(Trial).where(*where).order_by(col(Trial.id).desc()).offset(offset).limit(limit)
-    ).all()
-    return TrialsPublic(data=[TrialPublic.model_validate(r) for r in rows], count=count)
+
+    def read() -> bytes:
+        where = []
+        if scenario is not None:
+            where.append(Trial.scenario == scenario)
+        if method is not None:
+            where.append(Trial.method == method)
+        if status_ is not None:
+            where.append(Trial.status == status_)
+        count = session.exec(select(func.count()).select_from(Trial).where(*where)).one()
+        rows = session.exec(
+            select(Trial).where(*where).order_by(col(Trial.id).desc()).offset(offset).limit(limit)
+        ).all()
+        page = TrialsPublic(data=[TrialPublic.model_validate(r) for r in rows], count=count)
+        return page.model_dump_json().encode()
+
+    key = ("trials", offset, limit, scenario, method, status_)
+    return Response(await cache.aget(key, read), media_type="application/json")
 
 
 @router.get("/{trial_id}", response_model=TrialDetail, responses=NOT_FOUND)
-def read_trial(trial_id: TrialId, session: SessionDep, service: ServiceDep) -> Any:
+async def read_trial(
+    trial_id: TrialId, session: SessionDep, service: ServiceDep, cache: ReadCacheDep
+) -> Any:
     """One trial with its metrics (running values while live), counts and events."""
-    trial = _get_trial(session, trial_id)
-    events = session.exec(
-        select(OperatorEvent)
-        .where(OperatorEvent.trial_id == trial_id)
-        .order_by(col(OperatorEvent.id))
-    ).all()
-    samples, selections = session.exec(  # both counts in one statement
-        select(
-            select(func.count())
-            .select_from(Sample)
-            .where(Sample.trial_id == trial_id)
-            .scalar_subquery(),
-            select(func.count())
-            .select_from(SelectionEntry)
-            .where(SelectionEntry.trial_id == trial_id)
-            .scalar_subquery(),
+
+    def read() -> tuple[TrialDetail, bytes]:
+        trial = _get_trial(session, trial_id)
+        events = session.exec(
+            select(OperatorEvent)
+            .where(OperatorEvent.trial_id == trial_id)
+            .order_by(col(OperatorEvent.id))
+        ).all()
+        samples, selections = session.exec(  # both counts in one statement
+            select(
+                select(func.count())
+                .select_from(Sample)
+                .where(Sample.trial_id == trial_id)
+                .scalar_subquery(),
+                select(func.count())
+                .select_from(SelectionEntry)
+                .where(SelectionEntry.trial_id == trial_id)
+                .scalar_subquery(),
+            )
+        ).one()
+        detail = TrialDetail.model_validate(
+            trial,
+            update={
+                "events": [EventPublic.model_validate(e) for e in events],
+                "samples": samples,
+                "selections": selections,
+            },
         )
-    ).one()
-    detail = TrialDetail.model_validate(
-        trial,
-        update={
-            "events": [EventPublic.model_validate(e) for e in events],
-            "samples": samples,
-            "selections": selections,
-        },
-    )
+        return detail, detail.model_dump_json().encode()
+
+    detail, body = await cache.aget(("trial", trial_id), read)
     live = service.live_metrics(trial_id)
-    if live is not None and trial.status == TrialStatus.running:
-        detail = detail.model_copy(update={**live, "live": True})
-    return detail
+    if live is not None and detail.status == TrialStatus.running:
+        current = TrialDetail.model_validate({**detail.__dict__, **live, "live": True})
+        body = current.model_dump_json().encode()
+    return Response(body, media_type="application/json")
 
 
 @router.get("/{trial_id}/samples", response_model=SamplesPublic, responses=NOT_FOUND)
