@@ -50,6 +50,9 @@ from navcore.types import Selection as SelectionT
 
 log = logging.getLogger(__name__)
 
+OBSTACLE_RADIUS = 3.0
+"""the controller sees the obstacles within this distance of the robot (square) [m]"""
+
 
 def _stage_registries() -> dict[str, Any]:
     from navcore.control import CONTROLLERS
@@ -309,7 +312,10 @@ class NavStack:
             obstacles_now: Costmap = self.costmap
             rebuilt = True
         else:
-            obstacles_now = obstacle_map(frame.points, T_map_lidar, robot=robot, stamp=stamp)
+            # Only the controller reads it, and only near the robot.
+            obstacles_now = obstacle_map(
+                frame.points, T_map_lidar, robot=robot, stamp=stamp, near=OBSTACLE_RADIUS
+            )
             rebuilt = False
         costmap = self.costmap
         assert costmap is not None
@@ -370,7 +376,7 @@ class NavStack:
 
             state = RobotState.from_odometry(robot, frame.odom_velocity)
             obstacles = obstacle_segments_from_costmap(
-                obstacles_now, robot.xy, 3.0, exclude=[p.position for p in people]
+                obstacles_now, robot.xy, OBSTACLE_RADIUS, exclude=[p.position for p in people]
             )
             out = self.controller.compute(
                 state, self.followed.points, people, obstacles, stamp=stamp

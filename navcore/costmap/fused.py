@@ -106,15 +106,37 @@ class FusedCostmap:
         return GridSpec.rolling(robot.xy, self.options.size, self.options.resolution)
 
     def obstacle_map(
-        self, points: FloatArray, T_map_sensor: FloatArray, *, robot: Pose2D, stamp: float = 0.0
+        self,
+        points: FloatArray,
+        T_map_sensor: FloatArray,
+        *,
+        robot: Pose2D,
+        stamp: float = 0.0,
+        near: float | None = None,
     ) -> Costmap:
         """The obstacle layer alone, exactly as ``build`` makes it (no inflation, no
         people): ``cost`` and ``layers["obstacles"]`` are 1 in occupied cells. What the
-        controller reads on ticks where the full costmap is not rebuilt."""
+        controller reads on ticks where the full costmap is not rebuilt.
+
+        ``near`` [m]: only the cells within this distance of the robot (a square window,
+        half-side ``near``, widened by two cells) need be right; the points that cannot
+        fall there are left out (cells beyond the window may then be missing). The
+        controller reads the obstacles within a few metres only."""
         o = self.options
         spec = self.grid_spec(robot)
+        max_range = None
+        if near is not None:
+            sensor = np.asarray(T_map_sensor, dtype=np.float64)[:2, 3]
+            offset = float(np.hypot(*(sensor - robot.xy)))
+            max_range = (float(near) + 2.0 * spec.resolution) * math.sqrt(2.0) + offset + 0.1
         occupied = obstacle_grid(
-            points, T_map_sensor, spec, z_min=o.z_min, z_max=o.z_max, floor_z=o.floor_z
+            points,
+            T_map_sensor,
+            spec,
+            z_min=o.z_min,
+            z_max=o.z_max,
+            floor_z=o.floor_z,
+            max_range=max_range,
         ).astype(np.float32)
         return Costmap(
             cost=occupied,

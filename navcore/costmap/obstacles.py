@@ -41,6 +41,7 @@ def obstacle_grid(
     z_min: float = 0.1,
     z_max: float = 1.8,
     floor_z: float = 0.0,
+    max_range: float | None = None,
 ) -> BoolArray:
     """Occupancy of each cell: (H, W) bool, True where a point lies in the height band.
 
@@ -50,6 +51,10 @@ def obstacle_grid(
         spec: the grid to fill.
         z_min, z_max: height band above the floor, inclusive [m].
         floor_z: height of the floor in the map frame [m].
+        max_range: if given, points farther than this from the sensor, measured in its
+            horizontal plane, may be left out [m] (a level sensor drops them before they
+            are transformed; the cells of the points within it are exactly those of the
+            whole cloud).
     """
     if not z_max > z_min:
         raise ValueError(f"height band needs z_max > z_min, got [{z_min}, {z_max}]")
@@ -78,6 +83,9 @@ def obstacle_grid(
         # in the band are transformed.
         z = p[:, 2] + t[2]
         band = (z >= lo) & (z <= hi)
+        if max_range is not None:
+            px, py = p[:, 0], p[:, 1]
+            band &= px * px + py * py <= np.float32(max_range) ** 2
         with np.errstate(invalid="ignore"):  # inf * 0 in a non-finite row
             p_map = np.compress(band, p, axis=0) @ Rt
         x, y = p_map[:, 0] + t[0], p_map[:, 1] + t[1]

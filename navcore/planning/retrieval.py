@@ -16,7 +16,6 @@ import numpy.typing as npt
 
 from navcore.geometry import (
     hausdorff,
-    point_segment_distance,
     resample_polyline,
     truncate_polyline,
 )
@@ -32,8 +31,16 @@ def trim_behind(path: FloatArray, position: FloatArray) -> FloatArray:
     p = np.asarray(path, dtype=np.float64)
     if len(p) < 2:
         return p.copy()
-    seg = np.stack([p[:-1], p[1:]], axis=1)
-    k = int(np.argmin(point_segment_distance(np.asarray(position)[None, :], seg)[0]))
+    # ``point_segment_distance(position, segments)``, column by column: the same
+    # arithmetic in a third of the array calls (this runs for every candidate on every
+    # replan).
+    px, py = (float(v) for v in np.asarray(position, dtype=np.float64).reshape(2))
+    ax, ay = p[:-1, 0], p[:-1, 1]
+    abx, aby = p[1:, 0] - ax, p[1:, 1] - ay
+    denom = np.maximum(abx * abx + aby * aby, 1e-18)
+    t = np.clip(((px - ax) * abx + (py - ay) * aby) / denom, 0.0, 1.0)
+    dx, dy = px - (ax + t * abx), py - (ay + t * aby)
+    k = int(np.argmin(np.sqrt(dx * dx + dy * dy)))
     a, b = p[k], p[k + 1]
     ab = b - a
     t = float(np.clip(np.dot(np.asarray(position) - a, ab) / max(np.dot(ab, ab), 1e-18), 0, 1))

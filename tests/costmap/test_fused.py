@@ -158,3 +158,33 @@ def test_fixed_window_from_registry_config() -> None:
 def test_bad_config_is_refused(bad: dict[str, object]) -> None:
     with pytest.raises(ConfigError):
         COSTMAPS.build({"plugin": "fused", **bad})
+
+
+@pytest.mark.parametrize("yaw", [0.0, 0.7, -2.4])
+def test_obstacle_map_near_the_robot_equals_the_whole_one_there(yaw: float) -> None:
+    # The sensor sits ahead of the robot centre, turned with it; points everywhere,
+    # some on cell boundaries.
+    rng = np.random.default_rng(5)
+    robot = Pose2D(1.3, -0.4, yaw)
+    T = robot.matrix4()
+    T_sensor = np.eye(4)
+    T_sensor[:3, 3] = [0.3, 0.0, 0.5]
+    T = T @ T_sensor
+    pts = rng.uniform([-12, -12, -0.6], [12, 12, 2.0], (40000, 3)).astype(np.float32)
+    pts[:3000, :2] = np.round(pts[:3000, :2], 1)
+    builder = FusedCostmap(FusedCostmapOptions())
+    whole = builder.obstacle_map(pts, T, robot=robot).layers["obstacles"]
+    near = 2.0
+    part = builder.obstacle_map(pts, T, robot=robot, near=near)
+    got = part.layers["obstacles"]
+    assert np.array_equal(part.cost, got)
+    res = part.resolution
+    ox, oy = part.origin
+    c0 = int(np.floor((robot.x - near - ox) / res)) - 2
+    c1 = int(np.ceil((robot.x + near - ox) / res)) + 2
+    r0 = int(np.floor((robot.y - near - oy) / res)) - 2
+    r1 = int(np.ceil((robot.y + near - oy) / res)) + 2
+    window = (slice(r0, r1), slice(c0, c1))
+    assert whole[window].sum() > 100
+    assert np.array_equal(got[window], whole[window])
+    assert got.sum() < whole.sum()  # far points were left out

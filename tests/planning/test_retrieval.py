@@ -72,3 +72,25 @@ def test_retrieve_needs_candidates_and_a_reference():
         retrieve((), np.zeros((3, 2)))
     with pytest.raises(ValueError):
         retrieve((line(0.0, 0),), np.zeros((0, 2)))
+
+
+def _trim_behind_by_segments(path: np.ndarray, position: np.ndarray) -> np.ndarray:
+    """trim_behind as first written, with geometry.point_segment_distance."""
+    from navcore.geometry import point_segment_distance
+
+    seg = np.stack([path[:-1], path[1:]], axis=1)
+    k = int(np.argmin(point_segment_distance(position[None, :], seg)[0]))
+    a, b = path[k], path[k + 1]
+    ab = b - a
+    t = float(np.clip(np.dot(position - a, ab) / max(np.dot(ab, ab), 1e-18), 0, 1))
+    return np.vstack([a + t * ab, path[k + 1 :]])
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_trim_behind_equals_the_point_segment_distance_form(seed):
+    rng = np.random.default_rng(seed)
+    path = np.cumsum(rng.normal(0.0, 0.3, (int(rng.integers(2, 60)), 2)), axis=0)
+    if seed % 4 == 0:
+        path[3:6] = path[2]  # repeated points: zero-length segments
+    for position in (rng.normal(0.0, 2.0, 2), path[len(path) // 2], path[0] + 1e-9):
+        assert np.array_equal(trim_behind(path, position), _trim_behind_by_segments(path, position))
