@@ -99,11 +99,30 @@ def _box_slab(
 
 
 def _z_window(z: FloatArray, height: float, inv_tan: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """(beams, P) horizontal-distance window in which each beam is within each primitive's
+    """(P, beams) horizontal-distance window in which each beam is within each primitive's
     height range [z0, z1]."""
-    a = (z[None, :, 0] - height) * inv_tan[:, None]
-    b = (z[None, :, 1] - height) * inv_tan[:, None]
+    a = (z[:, 0, None] - height) * inv_tan[None, :]
+    b = (z[:, 1, None] - height) * inv_tan[None, :]
     return np.minimum(a, b), np.maximum(a, b)
+
+
+NOISE_TABLE_SIZE = 1 << 20
+_noise_table: list[FloatArray] = []
+
+
+def range_noise_table() -> FloatArray:
+    """(NOISE_TABLE_SIZE,) float32 standard normal samples, drawn once per process from a
+    fixed seed. A scan's range noise is a slice of it at a random offset: one integer drawn
+    per scan instead of a normal sample per ray (drawing 28,800 normals costs more than the
+    rest of turning ranges into points). Each ray's noise is still N(0, 1) times the noise
+    level; two scans share noise only shifted by a random number of rays."""
+    if not _noise_table:
+        rng = np.random.default_rng(0x5EED)
+        _noise_table.append(rng.standard_normal(NOISE_TABLE_SIZE, dtype=np.float32))
+    return _noise_table[0]
+
+
+_CORNERS = np.array([[1, 1], [1, -1], [-1, 1], [-1, -1]], dtype=np.float64)
 
 
 class Lidar:
@@ -122,12 +141,16 @@ class Lidar:
         self.inv_tan = 1.0 / tan_e
         self.cos_e, self.sin_e = np.cos(self.elevation), np.sin(self.elevation)
         self.floor_t = np.where(tan_e < 0, -o.height / tan_e, np.inf)
-        # Per-ray unit direction components, (beams, n_az), for turning ranges into points.
-        self._dir = [
-            (self.cos_e[:, None] * self.cos_a[None, :]).astype(np.float32).ravel(),
-            (self.cos_e[:, None] * self.sin_a[None, :]).astype(np.float32).ravel(),
-            np.repeat(self.sin_e, self.n_az).astype(np.float32),
-        ]
+        # Per-ray unit direction (3, beams * n_az), for turning ranges into points, and the
+        # factor from horizontal distance to range per ray.
+        self._dir = np.stack(
+            [
+                (self.cos_e[:, None] * self.cos_a[None, :]).ravel(),
+                (self.cos_e[:, None] * self.sin_a[None, :]).ravel(),
+                np.repeat(self.sin_e, self.n_az),
+            ]
+        ).astype(np.float32)
+        self._inv_cos = 1.0 / self.cos_e[:, None]
 
     @property
     def T_robot_lidar(self) -> FloatArray:
@@ -151,107 +174,137 @@ class Lidar:
 
     def ranges(self, cols: Columns) -> FloatArray:
         """(beams, n_az) horizontal distance to the first hit [m] (inf: none), primitives
-        given in the LiDAR's planar frame."""
-        h = self.options.height
-        best = np.repeat(self.floor_t[:, None], self.n_az, axis=1)
-        prims: list[IntArray] = []
-        azs: list[IntArray] = []
-        t_ins: list[FloatArray] = []
-        t_outs: list[FloatArray] = []
-        zs: list[FloatArray] = []
-        # Walls: one crossing distance per azimuth.
-        if len(cols.segments):
+        given in the LiDAR's planar frame (a view of an azimuth-major array)."""
+        return self._ranges_by_azimuth(cols).T
+
+    def _ranges_by_azimuth(self, cols: Columns) -> FloatArray:
+        """(n_az, beams) horizontal distance to the first hit [m] (inf: none).
+
+        Every array over (primitive, azimuth) pairs holds one row of the beams per pair:
+        gathering the pairs' rows and reducing them per azimuth then runs over contiguous
+        memory."""
+        n_az = self.n_az
+        best = np.tile(self.floor_t, (n_az, 1))
+        n_s, n_b, n_c = len(cols.segments), len(cols.box_center), len(cols.cyl_center)
+        if n_s + n_b + n_c == 0:
+            return best
+        # The azimuths each primitive covers (its angular extent seen from the sensor; all
+        # of them for a box or cylinder the sensor is under or over), all primitives at
+        # once: walls, then boxes, then cylinders.
+        starts, spans, above = [], [], []
+        if n_s:
             a, b = cols.segments[:, 0], cols.segments[:, 1]
             pa, pb = np.arctan2(a[:, 1], a[:, 0]), np.arctan2(b[:, 1], b[:, 0])
             d = (pb - pa + math.pi) % (2 * math.pi) - math.pi
-            start = np.where(d >= 0, pa, pb) % (2 * math.pi)
-            i0, cnt = self._index_range(start, np.abs(d))
-            p, az = self._pairs(i0, cnt)
-            e = b - a
-            ux, uy = self.cos_a[az], self.sin_a[az]
-            with np.errstate(divide="ignore", invalid="ignore"):
-                t = (a[p, 0] * e[p, 1] - a[p, 1] * e[p, 0]) / (ux * e[p, 1] - uy * e[p, 0])
-            t = np.where(t > 0, t, np.inf)
-            prims.append(p)
-            azs.append(az)
-            t_ins.append(t)
-            t_outs.append(t)
-            zs.append(cols.segment_z)
-        off = len(cols.segments)
-        if len(cols.box_center):
+            starts.append(np.where(d >= 0, pa, pb))
+            spans.append(np.abs(d))
+            above.append(np.zeros(n_s, dtype=bool))
+        if n_b:
             c, hxy, yaw = cols.box_center, cols.box_half, cols.box_yaw
             cy, sy = np.cos(yaw), np.sin(yaw)
-            # The sensor origin in each box's frame, and whether it is inside (then skip).
-            ox = -(cy * c[:, 0] + sy * c[:, 1])
-            oy = -(-sy * c[:, 0] + cy * c[:, 1])
-            outside = (np.abs(ox) > hxy[:, 0]) | (np.abs(oy) > hxy[:, 1])
-            corners = np.array([[1, 1], [1, -1], [-1, 1], [-1, -1]], dtype=np.float64)
-            lx, ly = corners[None, :, 0] * hxy[:, None, 0], corners[None, :, 1] * hxy[:, None, 1]
+            # The sensor origin in each box's frame, and whether it is inside its footprint.
+            box_ox = -(cy * c[:, 0] + sy * c[:, 1])
+            box_oy = -(-sy * c[:, 0] + cy * c[:, 1])
+            above.append((np.abs(box_ox) <= hxy[:, 0]) & (np.abs(box_oy) <= hxy[:, 1]))
+            lx, ly = _CORNERS[None, :, 0] * hxy[:, None, 0], _CORNERS[None, :, 1] * hxy[:, None, 1]
             wx = c[:, None, 0] + cy[:, None] * lx - sy[:, None] * ly
             wy = c[:, None, 1] + sy[:, None] * lx + cy[:, None] * ly
             pc = np.arctan2(c[:, 1], c[:, 0])
             rel = (np.arctan2(wy, wx) - pc[:, None] + math.pi) % (2 * math.pi) - math.pi
-            start = (pc + rel.min(axis=1)) % (2 * math.pi)
-            i0, cnt = self._index_range(start, rel.max(axis=1) - rel.min(axis=1))
-            cnt = np.where(outside, cnt, 0)
-            p, az = self._pairs(i0, cnt)
-            ang = self.azimuth[az] - yaw[p]
-            t_in, t_out = _box_slab(ox[p], oy[p], np.cos(ang), np.sin(ang), hxy[p, 0], hxy[p, 1])
-            ok = (t_in <= t_out) & (t_out > 0)
-            prims.append(p + off)
-            azs.append(az)
-            t_ins.append(np.where(ok, t_in, np.inf))
-            t_outs.append(np.where(ok, t_out, -np.inf))
-            zs.append(cols.box_z)
-        off += len(cols.box_center)
-        if len(cols.cyl_center):
+            r0 = rel.min(axis=1)
+            starts.append(pc + r0)
+            spans.append(rel.max(axis=1) - r0)
+        if n_c:
             c, r = cols.cyl_center, cols.cyl_radius
             dist = np.hypot(c[:, 0], c[:, 1])
-            outside = dist > r
             half = np.arcsin(np.minimum(r / np.maximum(dist, 1e-9), 1.0))
             pc = np.arctan2(c[:, 1], c[:, 0])
-            i0, cnt = self._index_range((pc - half) % (2 * math.pi), 2 * half)
-            cnt = np.where(outside, cnt, 0)
-            p, az = self._pairs(i0, cnt)
-            bproj = c[p, 0] * self.cos_a[az] + c[p, 1] * self.sin_a[az]
-            disc = r[p] ** 2 - (dist[p] ** 2 - bproj**2)
-            sq = np.sqrt(np.maximum(disc, 0.0))
-            ok = disc >= 0
-            prims.append(p + off)
-            azs.append(az)
-            t_ins.append(np.where(ok, bproj - sq, np.inf))
-            t_outs.append(np.where(ok, bproj + sq, -np.inf))
-            zs.append(cols.cyl_z)
-        if not prims:
-            return best
-        prim, az = np.concatenate(prims), np.concatenate(azs)
+            starts.append(pc - half)
+            spans.append(2 * half)
+            above.append(dist <= r)
+        start, span = np.concatenate(starts) % (2 * math.pi), np.concatenate(spans)
+        inside = np.concatenate(above)
+        start[inside], span[inside] = 0.0, 2 * math.pi - self.step / 2  # n_az azimuths
+        i0, cnt = self._index_range(start, span)
+        prim, az = self._pairs(i0, cnt)
         if len(prim) == 0:
             return best
-        t_in, t_out = np.concatenate(t_ins), np.concatenate(t_outs)
-        lo, hi = _z_window(np.concatenate(zs), h, self.inv_tan)
-        t_hit = np.maximum(t_in[None, :], lo[:, prim])
-        miss = (t_hit > np.minimum(t_out[None, :], hi[:, prim])) | (t_hit < 0)
-        t_hit[miss] = np.inf
+        # Entry and exit distance per pair (the pairs come grouped by primitive).
+        e_s, e_b = int(cnt[:n_s].sum()), int(cnt[: n_s + n_b].sum())
+        t_in, t_out = np.empty(len(prim)), np.empty(len(prim))
+        if e_s:  # walls: one crossing distance per azimuth
+            p, k = prim[:e_s], az[:e_s]
+            a, e = cols.segments[:, 0], cols.segments[:, 1] - cols.segments[:, 0]
+            num = a[:, 0] * e[:, 1] - a[:, 1] * e[:, 0]
+            with np.errstate(divide="ignore", invalid="ignore"):
+                t = num[p] / (self.cos_a[k] * e[p, 1] - self.sin_a[k] * e[p, 0])
+            t = np.where(t > 0, t, np.inf)
+            t_in[:e_s] = t
+            t_out[:e_s] = t
+        if e_b > e_s:
+            p, k = prim[e_s:e_b] - n_s, az[e_s:e_b]
+            ang = self.azimuth[k] - yaw[p]
+            hx, hy = hxy[p, 0], hxy[p, 1]
+            b_in, b_out = _box_slab(box_ox[p], box_oy[p], np.cos(ang), np.sin(ang), hx, hy)
+            ok = (b_in <= b_out) & (b_out > 0)
+            t_in[e_s:e_b] = np.where(ok, b_in, np.inf)
+            t_out[e_s:e_b] = np.where(ok, b_out, -np.inf)
+        if len(prim) > e_b:
+            p, k = prim[e_b:] - n_s - n_b, az[e_b:]
+            c, r = cols.cyl_center, cols.cyl_radius
+            bproj = c[p, 0] * self.cos_a[k] + c[p, 1] * self.sin_a[k]
+            disc = (r * r - (c[:, 0] * c[:, 0] + c[:, 1] * c[:, 1]))[p] + bproj * bproj
+            sq = np.sqrt(np.maximum(disc, 0.0))
+            ok = disc >= 0
+            t_in[e_b:] = np.where(ok, bproj - sq, np.inf)
+            t_out[e_b:] = np.where(ok, bproj + sq, -np.inf)
+        # Per beam, the distance window in which it is inside each primitive's height range.
+        z = np.concatenate([cols.segment_z[:n_s], cols.box_z[:n_b], cols.cyl_z[:n_c]])
+        lo, hi = _z_window(z, self.options.height, self.inv_tan)  # (primitives, beams)
+        t_hit = np.maximum(np.take(lo, prim, axis=0), t_in[:, None])  # (pairs, beams)
+        upto = np.minimum(np.take(hi, prim, axis=0), t_out[:, None])
+        t_hit = np.where((t_hit <= upto) & (t_hit >= 0), t_hit, np.inf)
+        # Nearest hit per azimuth over the azimuth-sorted pairs: the first pair of each
+        # azimuth, then, rank by rank, the second, third ... pair of the azimuths that have
+        # that many (each rank touches every azimuth at most once).
         order = np.argsort(az, kind="stable")
         az_sorted = az[order]
-        starts = np.flatnonzero(np.r_[True, az_sorted[1:] != az_sorted[:-1]])
-        nearest = np.minimum.reduceat(t_hit[:, order], starts, axis=1)
-        cols_hit = az_sorted[starts]
-        best[:, cols_hit] = np.minimum(best[:, cols_hit], nearest)
+        new = np.empty(len(az), dtype=bool)
+        new[0] = True
+        np.not_equal(az_sorted[1:], az_sorted[:-1], out=new[1:])
+        first = np.flatnonzero(new)
+        nearest = np.take(t_hit, order[first], axis=0)
+        if len(first) < len(az):
+            group = np.cumsum(new) - 1
+            rank = np.arange(len(az)) - first[group]
+            for r in range(1, int(rank.max()) + 1):
+                at = np.flatnonzero(rank == r)
+                g = group[at]
+                nearest[g] = np.minimum(nearest[g], np.take(t_hit, order[at], axis=0))
+        if len(first) == n_az:  # every azimuth meets something (inside a room)
+            return np.minimum(best, nearest, out=best)
+        hit = az_sorted[first]
+        best[hit] = np.minimum(best[hit], nearest)
         return best
 
     def points(self, t: FloatArray, rng: np.random.Generator | None = None) -> FloatArray:
         """(N, 3) float32 points in the LiDAR frame from (beams, n_az) horizontal distances,
-        dropping misses and out-of-range returns and adding range noise."""
+        dropping misses and out-of-range returns and adding range noise (a slice of the
+        noise table at an offset drawn from ``rng``, see ``range_noise_table``)."""
         o = self.options
-        r = (t / self.cos_e[:, None]).astype(np.float32).ravel()
-        idx = np.flatnonzero((r <= o.max_range) & (r >= o.min_range))
-        rr = r[idx]
+        r = (t * self._inv_cos).astype(np.float32).ravel()
+        keep = (r <= o.max_range) & (r >= o.min_range)
         if rng is not None and o.range_noise > 0:
-            rr += np.float32(o.range_noise) * rng.standard_normal(len(rr), dtype=np.float32)
-        pts = np.empty((len(rr), 3), dtype=np.float32)
+            table = range_noise_table()
+            off = int(rng.integers(0, len(table) - r.size + 1))
+            r += np.float32(o.range_noise) * table[off : off + r.size]
+        # Every ray's point, then each coordinate compressed to the kept rays: three 1-D
+        # compressions are several times cheaper than selecting rows of an (N, 3) array.
+        with np.errstate(invalid="ignore"):  # a miss (inf) along a zero direction component
+            xyz = self._dir * r
+        pts = np.empty((int(np.count_nonzero(keep)), 3), dtype=np.float32)
         for k in range(3):
-            np.multiply(rr, self._dir[k][idx], out=pts[:, k])
+            pts[:, k] = xyz[k][keep]
         return pts
 
     def scan(

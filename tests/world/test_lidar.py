@@ -126,3 +126,69 @@ def test_simulator_scan_sees_the_robot_relative_wall() -> None:
     hits &= p_map[:, 0] > 2.5
     assert hits.sum() > 100
     assert p_map[hits, 0] == pytest.approx(3.0, abs=1e-6)
+
+
+def test_points_without_noise_are_the_rays_in_range_in_beam_order() -> None:
+    cols = _random_columns(3)
+    t = LIDAR.ranges(cols)
+    pts = LIDAR.points(t, None)
+    # Direct: every (beam, azimuth) ray in range, beam by beam, at its range along its
+    # direction.
+    e, a = LIDAR.elevation[:, None], LIDAR.azimuth[None, :]
+    r = t / np.cos(e)
+    dirs = np.stack(
+        np.broadcast_arrays(np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e)), -1
+    )
+    keep = (r <= LIDAR.options.max_range) & (r >= LIDAR.options.min_range)
+    expected = r[keep][:, None] * dirs[keep]
+    assert len(pts) == keep.sum() > 1000
+    np.testing.assert_allclose(pts, expected, rtol=1e-5, atol=1e-5)
+
+
+def test_range_noise_differs_per_ray_and_per_scan() -> None:
+    cols = Columns(segments=np.array([[[5.0, -10.0], [5.0, 10.0]]]), segment_z=np.array([[0, 3.0]]))
+    t = LIDAR.ranges(cols)
+    exact = np.linalg.norm(LIDAR.points(t, None), axis=1)
+    rng = np.random.default_rng(1)
+    a = np.linalg.norm(LIDAR.points(t, rng), axis=1) - exact
+    b = np.linalg.norm(LIDAR.points(t, rng), axis=1) - exact
+    assert abs(np.corrcoef(a, b)[0, 1]) < 0.05  # the next scan has other noise
+    assert abs(np.corrcoef(a[:-1], a[1:])[0, 1]) < 0.05  # neighbouring rays too
+    assert abs(a.mean()) < 0.002 and np.abs(a).max() < 0.07
+
+
+def test_cast_inside_a_closed_room_with_people_equals_the_plain_cast() -> None:
+    # Every azimuth meets a wall: the nearest-hit reduction covers all of them at once.
+    room = np.array([[[-6.0, -4.0], [7.0, -4.0]], [[7.0, -4.0], [7.0, 5.0]],
+                     [[7.0, 5.0], [-6.0, 5.0]], [[-6.0, 5.0], [-6.0, -4.0]]])  # fmt: skip
+    rng = np.random.default_rng(2)
+    cols = Columns(
+        segments=room,
+        segment_z=np.array([[0.0, 3.0], [0.0, 0.9], [0.0, 3.0], [0.2, 2.0]]),
+        box_center=np.array([[2.0, 1.0]]), box_half=np.array([[0.4, 0.3]]),
+        box_yaw=np.array([0.3]), box_z=np.array([[0.0, 1.2]]),
+        cyl_center=rng.uniform(-3, 3, size=(10, 2)), cyl_radius=np.full(10, 0.2),
+        cyl_z=np.sort(rng.uniform(0, 2, size=(10, 2)), axis=1),
+    )  # fmt: skip
+    fast, ref = LIDAR.ranges(cols), reference_ranges(LIDAR, cols)
+    assert np.isfinite(fast).mean() > 0.5
+    assert np.count_nonzero(np.isfinite(fast) != np.isfinite(ref)) <= 4
+    both = np.isfinite(fast) & np.isfinite(ref)
+    assert np.count_nonzero(np.abs(fast[both] - ref[both]) > 1e-6) <= 4
+
+
+def test_a_table_top_overhead_is_hit_from_below() -> None:
+    # The sensor (0.7 m up) under a square table top and under a round one (0.9 to 1.0 m):
+    # the rising beams hit their undersides, whatever the azimuth.
+    square = Columns(
+        box_center=np.array([[0.2, 0.1]]), box_half=np.array([[1.2, 1.0]]),
+        box_yaw=np.array([0.4]), box_z=np.array([[0.9, 1.0]]),
+    )  # fmt: skip
+    round_ = Columns(cyl_center=np.array([[0.05, 0.0]]), cyl_radius=np.array([1.2]),
+                     cyl_z=np.array([[0.9, 1.0]]))  # fmt: skip
+    for cols in (square, round_):
+        fast, ref = LIDAR.ranges(cols), reference_ranges(LIDAR, cols)
+        assert np.isfinite(fast[-1]).all()  # the top beam reaches 0.9 m within 0.75 m
+        assert (np.isfinite(fast) == np.isfinite(ref)).all()
+        hit = np.isfinite(ref)
+        assert np.abs(fast[hit] - ref[hit]).max() < 1e-9
