@@ -67,6 +67,8 @@ class DbWriter:
         self._stop = threading.Event()
         self._idle = threading.Condition(self._lock)
         self._busy = False
+        self._in_flight = (0, 0)
+        """(others, samples) of the batch being written: pending until committed"""
         self._thread: threading.Thread | None = None
         self._healthy = True
         self._written = 0
@@ -105,8 +107,8 @@ class DbWriter:
         with self._lock:
             return WriterStats(
                 healthy=self._healthy,
-                pending_samples=len(self._samples),
-                pending_other=len(self._other),
+                pending_samples=len(self._samples) + self._in_flight[1],
+                pending_other=len(self._other) + self._in_flight[0],
                 written_samples=self._written,
                 dropped_samples=self._dropped,
                 failures=self._failures,
@@ -171,6 +173,7 @@ class DbWriter:
             others = [self._other.popleft() for _ in range(min(len(self._other), BATCH))]
             samples = [self._samples.popleft() for _ in range(min(len(self._samples), BATCH))]
             self._busy = True
+            self._in_flight = (len(others), len(samples))
         try:
             if not others and not samples:
                 return True
@@ -182,6 +185,7 @@ class DbWriter:
                 self._write_one_by_one(others, samples)
             with self._lock:
                 self._written += len(samples)
+                self._in_flight = (0, 0)
                 if not self._healthy:
                     log.warning("database is back; writing the queued records")
                 self._healthy = True
@@ -191,6 +195,7 @@ class DbWriter:
             with self._lock:
                 self._other.extendleft(reversed(others))
                 self._samples.extendleft(reversed(samples))
+                self._in_flight = (0, 0)
                 self._enforce_bound()
                 if self._healthy:
                     log.warning("database write failed, queueing in memory: %s", exc)
@@ -201,6 +206,7 @@ class DbWriter:
         finally:
             with self._lock:
                 self._busy = False
+                self._in_flight = (0, 0)
                 self._idle.notify_all()
 
     def _write(self, others: list[Record], samples: list[SampleRecord]) -> None:

@@ -197,3 +197,36 @@ def test_a_sample_written_twice_is_kept_once(db: Any, writer: DbWriter) -> None:
     writer.put(sample(tid, 1))
     assert writer.wait_idle(10)
     assert seqs(engine, tid) == [0, 1]
+
+
+def test_a_batch_being_written_still_counts_as_pending(db: Any, tmp_path: Any) -> None:
+    """Health reads ``pending_samples`` while the writer holds a batch: the batch is not
+    written until it commits, so it counts, once, whether the commit succeeds or fails."""
+    from sqlalchemy.exc import OperationalError
+
+    engine, tid, *_ = db
+    w = DbWriter(engine, ImageStore(tmp_path / "img"), interval=60.0, retry=60.0)
+    for i in range(30):
+        w.put(sample(tid, i))
+    w.put(EventRecord(trial_id=tid, t=1.0, kind="estop"))
+    real_write = w._write
+    seen: list[tuple[int, int]] = []
+
+    def failing_write(others: Any, samples: Any) -> None:
+        stats = w.stats()
+        seen.append((stats.pending_samples, stats.pending_other))
+        raise OperationalError("INSERT", {}, Exception("database is locked"))
+
+    def write(others: Any, samples: Any) -> None:
+        stats = w.stats()
+        seen.append((stats.pending_samples, stats.pending_other))
+        real_write(others, samples)
+
+    w._write = failing_write  # type: ignore[method-assign]
+    assert w.flush() is False
+    assert (w.stats().pending_samples, w.stats().pending_other) == (30, 1)
+    w._write = write  # type: ignore[method-assign]
+    assert w.flush() is True
+    assert seen == [(30, 1), (30, 1)]
+    assert (w.stats().pending_samples, w.stats().pending_other) == (0, 0)
+    assert seqs(engine, tid) == list(range(30))
