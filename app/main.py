@@ -25,6 +25,7 @@ from starlette.concurrency import run_in_threadpool
 from app.api.main import api_router, install_error_handlers
 from app.core.config import Settings
 from app.core.db import REPO_ROOT, abort_stale_trials, make_engine, run_migrations
+from app.core.runtime import freeze_heap
 from app.nav.factory import NavFactory
 from app.nav.host import NavHost
 from app.nav.hub import StreamHub
@@ -70,6 +71,8 @@ def create_app(
             raise
         if settings.operator_token is None:
             log.warning("no ETIQUETTE_OPERATOR_TOKEN: loopback clients may write")
+        if settings.GC_FREEZE:
+            freeze_heap()
         try:
             yield
         finally:

@@ -61,6 +61,9 @@ class Settings(BaseSettings):
     NAV_PROCESS: bool = True
     """run the nav loop, the writer and the 3D view in a child process (false: in the API's
     process, where the loop's CPU work delays requests under load)"""
+    GC_FREEZE: bool = True
+    """after start, exclude the start-up heap from the garbage collector's full passes
+    (``app.core.runtime``; each took 70-100 ms, a stall of every request in flight)"""
     SCENARIO: str | None = None
     """scenario loaded at start; unset = the first one listed"""
     SELECTOR: str | None = None

@@ -53,6 +53,7 @@ from typing import Any
 
 from app.core.config import Settings
 from app.core.db import REPO_ROOT
+from app.core.runtime import freeze_heap
 from app.nav import commands as c
 from app.nav.service import LoopStats, _resolve
 from app.nav.snapshot import Snapshot, TickSink, publish_to
@@ -220,6 +221,7 @@ def child_main(conn: Connection, settings: Settings, log_level: int = logging.IN
         engine.dispose()
         return
     view = host.view
+    frozen = freeze_heap() if settings.GC_FREEZE else 0
     outbox.put(
         (
             "ready",
@@ -227,6 +229,7 @@ def child_main(conn: Connection, settings: Settings, log_level: int = logging.IN
                 "scenarios": host.service.factory.scenarios(),
                 "selectors": host.service.factory.selectors(),
                 "viewer_port": None if view is None else view.port,
+                "gc_frozen": frozen,
             },
         )
     )
@@ -417,6 +420,11 @@ class NavProcess:
             and self._proc is not None
             and self._proc.poll() is None
         )
+
+    @property
+    def gc_frozen(self) -> int | None:
+        """objects the child excluded from garbage collection after start"""
+        return None if self._info is None else self._info.get("gc_frozen")
 
     @property
     def pid(self) -> int | None:

@@ -45,6 +45,7 @@ class Server:
             "ETIQUETTE_OPERATOR_TOKEN": TOKEN,
             "ETIQUETTE_SPEED": "5",
             "ETIQUETTE_WRITER_INTERVAL": "0.05",
+            "ETIQUETTE_GC_FREEZE": "true",  # as shipped (the test session turns it off)
         }
         env.pop("DATABASE_URL", None)
         self.proc = subprocess.Popen(
@@ -95,8 +96,12 @@ def test_serve_survives_a_crash_and_shuts_down_cleanly(tmp_path: Path) -> None:
         assert r.status_code == 201, r.text
         tid = r.json()["id"]
         wait_for(lambda: server.get(f"/api/trials/{tid}")["samples"] > 20, timeout=30)
-        nav_pid = server.get("/api/health")["nav"]["pid"]
+        health = server.get("/api/health")
+        nav_pid = health["nav"]["pid"]
         assert nav_pid not in (None, server.proc.pid)  # the loop runs in a child process
+        # both processes took their start-up heap out of the collector's full passes
+        assert health["process"]["pid"] == server.proc.pid
+        assert health["process"]["gc_frozen"] > 10_000 and health["nav"]["gc_frozen"] > 10_000
         time.sleep(0.3)
     finally:
         server.stop(signal.SIGKILL)

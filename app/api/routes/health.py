@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import asyncio
+import gc
+import os
 import time
 from typing import Annotated, Any
 
@@ -10,7 +12,7 @@ from fastapi import APIRouter, Depends, Request
 from sqlalchemy import text
 from sqlalchemy.engine import Engine
 from sqlalchemy.exc import SQLAlchemyError
-from sqlmodel import SQLModel
+from sqlmodel import Field, SQLModel
 from starlette.concurrency import run_in_threadpool
 
 from app.api.deps import HubDep, ServiceDep, WriterDep
@@ -27,6 +29,8 @@ class HealthPublic(SQLModel):
     nav: dict[str, Any]
     writer: dict[str, Any]
     subscribers: int
+    process: dict[str, Any] = Field(default_factory=dict)
+    """the API process: pid, objects excluded from garbage collection (``GC_FREEZE``)"""
 
 
 PING_TTL = 1.0
@@ -89,9 +93,11 @@ async def read_health(
             "running": service.running,
             "pid": getattr(service, "pid", None),
             "exitcode": getattr(service, "exitcode", None),
+            "gc_frozen": getattr(service, "gc_frozen", None),
             **service.describe(),
             **service.stats().as_dict(),
         },
         writer=wstats.__dict__,
         subscribers=hub.subscribers,
+        process={"pid": os.getpid(), "gc_frozen": gc.get_freeze_count()},
     )

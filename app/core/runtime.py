@@ -1,0 +1,27 @@
+"""Process-wide settings of the interpreter for the server's long-running processes.
+
+The garbage collector's full (generation 2) collections walk every tracked object. After
+start the API process holds about 130,000 of them (FastAPI, SQLAlchemy, pydantic schemas)
+and the nav process several times more (torch, the stack), so one full collection takes
+70 to 100 ms on the reference machine: every request in flight waits that long, and a
+tick that falls into it is late. Under load a few come every 20 s, enough to decide a
+p99. ``freeze_heap`` collects once and moves what survives start-up into the permanent
+generation, which collections skip; later cycles are collected as before.
+"""
+
+from __future__ import annotations
+
+import gc
+import logging
+
+log = logging.getLogger(__name__)
+
+
+def freeze_heap() -> int:
+    """Collect, then exclude every object alive now from future collections; returns
+    how many objects are frozen."""
+    gc.collect()
+    gc.freeze()
+    count = gc.get_freeze_count()
+    log.debug("garbage collector: %d start-up objects frozen", count)
+    return count
