@@ -3,10 +3,12 @@
 The garbage collector's full (generation 2) collections walk every tracked object. After
 start the API process holds about 130,000 of them (FastAPI, SQLAlchemy, pydantic schemas)
 and the nav process several times more (torch, the stack), so one full collection takes
-70 to 100 ms on the reference machine: every request in flight waits that long, and a
-tick that falls into it is late. Under load a few come every 20 s, enough to decide a
-p99. ``freeze_heap`` collects once and moves what survives start-up into the permanent
-generation, which collections skip; later cycles are collected as before.
+80 to 100 ms on the reference machine: every request in flight waits that long, and a
+tick that falls into it is late. One comes whenever the objects that survived younger
+collections since the last one reach a quarter of the long-lived ones, so a server that
+runs for hours keeps meeting them. ``freeze_heap`` collects once and moves what survives
+start-up into the permanent generation, which collections skip (a full collection then
+takes well under a millisecond); later cycles are collected as before.
 """
 
 from __future__ import annotations
