@@ -72,13 +72,19 @@ class StraightDriver:
         if len(pts):
             T = np.asarray(frame.T_robot_lidar)
             if (T[:3, :3] == _EYE).all():
+                # A translated LiDAR: select on the LiDAR-frame coordinates (no shifted copy
+                # of every point), then shift the few points ahead.
                 t = T[:3, 3]
-                x, y, z = pts[:, 0] + t[0], pts[:, 1] + t[1], pts[:, 2] + t[2]
+                px = pts[:, 0]
+                lo, hi = front - 0.05 - t[0], front + o.look_ahead - t[0]
+                ahead = np.flatnonzero((px > lo) & (px < hi))
+                sub = pts[ahead]
+                x, y, z = sub[:, 0] + t[0], sub[:, 1] + t[1], sub[:, 2] + t[2]
             else:
                 p = pts @ T[:3, :3].T.astype(np.float32) + T[:3, 3].astype(np.float32)
                 x, y, z = p[:, 0], p[:, 1], p[:, 2]
-            ahead = np.flatnonzero((x > front - 0.05) & (x < front + o.look_ahead))
-            x, y, z = x[ahead], y[ahead], z[ahead]
+                ahead = np.flatnonzero((x > front - 0.05) & (x < front + o.look_ahead))
+                x, y, z = x[ahead], y[ahead], z[ahead]
             sel = (z > o.min_height) & (z < o.max_height) & (np.abs(y) <= half_w)
             if sel.any():
                 best = float(x[sel].min()) - front

@@ -138,27 +138,26 @@ class Renderer:
     def _draw_tiles(self, canvas: Canvas, view: View) -> None:
         if len(self.tiles) == 0:
             return
-        # A few dozen lines: clipping them at the near plane in plain floats is cheaper than
-        # in small arrays.
+        # Every tile line at once: clipped at the near plane, projected, drawn in one call.
         near, cam = view.near, view.cam
-        fx, fy, cx, cy = cam.fx * SCALE, cam.fy * SCALE, cam.cx * SCALE, cam.cy * SCALE
-        lines = []
-        for (ax, ay, az), (bx, by, bz) in view.to_cam(self.tiles).tolist():
-            if az < near and bz < near:
-                continue
-            if az < near or bz < near:
-                t = (near - az) / (bz - az)
-                px, py = ax + t * (bx - ax), ay + t * (by - ay)
-                if az < near:
-                    ax, ay, az = px, py, near
-                else:
-                    bx, by, bz = px, py, near
-            lines.append(
-                [[fx * ax / az + cx, fy * ay / az + cy], [fx * bx / bz + cx, fy * by / bz + cy]]
-            )
-        if lines:
-            pts = np.round(np.clip(np.array(lines), -8e5, 8e5)).astype(np.int32)
-            cv2.polylines(canvas.rgb, list(pts), False, (140, 133, 124), 1, cv2.LINE_8, SHIFT)
+        pc = view.to_cam(self.tiles.reshape(-1, 3)).reshape(-1, 2, 3)
+        pc = pc[(pc[:, 0, 2] >= near) | (pc[:, 1, 2] >= near)]
+        if len(pc) == 0:
+            return
+        a, b = pc[:, 0], pc[:, 1]
+        za, zb = a[:, 2:], b[:, 2:]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = (near - za) / (zb - za)
+            cut = a + t * (b - a)  # where the line crosses the near plane
+        a = np.where(za < near, cut, a)
+        b = np.where(zb < near, cut, b)
+        ends = np.stack([a, b], axis=1)
+        z = np.maximum(ends[..., 2], near)
+        uv = np.stack(
+            [cam.fx * ends[..., 0] / z + cam.cx, cam.fy * ends[..., 1] / z + cam.cy], axis=-1
+        )
+        pts = np.round(np.clip(uv * SCALE, -8e5, 8e5)).astype(np.int32)
+        cv2.polylines(canvas.rgb, list(pts), False, (140, 133, 124), 1, cv2.LINE_8, SHIFT)
 
     def _prop_boxes(self, view: View) -> tuple[list[Box], list[float]]:
         """Screen boxes of the props (their boxes with a margin; the whole image for a prop
