@@ -1,7 +1,8 @@
 """Prediction stage: people's states -> sampled futures (registry ``PREDICTORS``).
 
 Built in: "constant_velocity" (sampled speed and heading noise) and "learned" (a small
-attention network trained on simulated crowds; weights shipped in ``weights/``).
+attention network trained on simulated crowds; weights shipped in ``weights/``; run in
+numpy by default, so torch is needed only to train it).
 """
 
 from __future__ import annotations
@@ -15,7 +16,13 @@ from navcore.prediction.base import (
     Predictor,
 )
 from navcore.prediction.constant_velocity import ConstantVelocityOptions, ConstantVelocityPredictor
-from navcore.prediction.learned import DEFAULT_WEIGHTS, LearnedOptions, LearnedPredictor, load_model
+from navcore.prediction.learned import (
+    DEFAULT_WEIGHTS,
+    LearnedOptions,
+    LearnedPredictor,
+    load_model,
+    load_numpy_model,
+)
 
 __all__ = [
     "DEFAULT_WEIGHTS",
@@ -30,4 +37,5 @@ __all__ = [
     "LearnedPredictor",
     "Predictor",
     "load_model",
+    "load_numpy_model",
 ]

@@ -13,29 +13,14 @@ from __future__ import annotations
 
 import itertools
 import math
-from dataclasses import asdict, dataclass
 
 import torch
 from torch import nn
 from torch.nn import functional as F
 
+from navcore.prediction.model_config import ModelConfig
 
-@dataclass(frozen=True)
-class ModelConfig:
-    """Network shape; stored with the weights."""
-
-    ego_dim: int
-    neighbour_dim: int
-    pred_len: int = 6
-    step: float = 0.4
-    """[s]"""
-    hidden: int = 64
-    heads: int = 4
-    latent: int = 16
-    decoder_hidden: int = 128
-
-    def to_dict(self) -> dict[str, float | int]:
-        return asdict(self)
+__all__ = ["ModelConfig", "TrajectoryModel"]
 
 
 def _run(seq: nn.Sequential, x: torch.Tensor) -> torch.Tensor:

@@ -128,6 +128,10 @@ def test_incompatible_weights_name_the_file(tmp_path: Path) -> None:
     torch.save(ckpt, wrong)
     with pytest.raises(ConfigError, match=re.escape(str(wrong))):
         load_model(wrong)
+    # The numpy back end's own reader refuses them alike.
+    for bad in (garbage, other, wrong):
+        with pytest.raises(ConfigError, match=re.escape(str(bad))):
+            PREDICTORS.build({"plugin": "learned", "weights": str(bad)})
 
 
 def test_forward_equals_calling_the_modules() -> None:
@@ -171,3 +175,79 @@ def test_forward_equals_calling_the_modules() -> None:
     # and with autograd (training) the same values
     got_grad = model(ego, nb, mask, speed, z)
     assert torch.equal(got_grad.detach(), want)
+
+
+def test_checkpoint_read_without_torch_equals_torch_load(tmp_path: Path) -> None:
+    from navcore.prediction.numpy_model import read_checkpoint
+
+    ours = read_checkpoint(DEFAULT_WEIGHTS)
+    theirs = torch.load(DEFAULT_WEIGHTS, map_location="cpu", weights_only=True)
+    assert {k: v for k, v in ours.items() if k != "state_dict"} == {
+        k: v for k, v in theirs.items() if k != "state_dict"
+    }
+    assert list(ours["state_dict"]) == list(theirs["state_dict"])
+    for name, t in theirs["state_dict"].items():
+        a = ours["state_dict"][name]
+        assert a.dtype == np.float32 and a.shape == tuple(t.shape)
+        np.testing.assert_array_equal(a, t.numpy())
+    # A transposed (non-contiguous) tensor comes back with its own layout.
+    path = tmp_path / "strided.pt"
+    w = torch.arange(12, dtype=torch.float32).reshape(3, 4)
+    torch.save({"w": w.t(), "n": [1, 2.5, "x"]}, path)
+    back = read_checkpoint(path)
+    np.testing.assert_array_equal(back["w"], w.t().numpy())
+    assert back["n"] == [1, 2.5, "x"]
+
+
+def test_numpy_network_equals_the_torch_module_to_float32_rounding() -> None:
+    from navcore.prediction import load_numpy_model
+
+    model, net = load_model(), load_numpy_model()
+    c = model.config
+    b, m = 7, 8
+    g = torch.Generator().manual_seed(11)
+    ego = torch.randn((b, c.ego_dim), generator=g)
+    nb = torch.randn((b, m, c.neighbour_dim), generator=g)
+    mask = torch.rand((b, m), generator=g) > 0.4
+    mask[0] = False  # someone alone: only the null slot
+    speed = torch.rand(b, generator=g)
+    z = torch.randn((b, 20, c.latent), generator=g)
+    with torch.inference_mode():
+        want = model(ego, nb, mask, speed, z).numpy()
+    got = net(ego.numpy(), nb.numpy(), mask.numpy(), speed.numpy(), z.numpy())
+    assert got.dtype == np.float32 and got.shape == want.shape
+    np.testing.assert_allclose(got, want, rtol=1e-5, atol=1e-5)
+
+
+def test_both_back_ends_predict_alike_given_the_same_latent_samples(episodes) -> None:
+    people, robot = people_at(episodes[0], 100)
+    a = LearnedPredictor(LearnedOptions(backend="numpy", seed=4))
+    b = LearnedPredictor(LearnedOptions(backend="torch", seed=4))
+    z = b._latent(sum(p.dynamic for p in people))
+    b.reset()
+    a._latent = lambda n: z.numpy()  # type: ignore[method-assign]
+    pa, pb = a.predict(people, robot=robot), b.predict(people, robot=robot)
+    np.testing.assert_allclose(pa.samples, pb.samples, atol=1e-4)
+
+
+def test_the_numpy_back_end_never_imports_torch() -> None:
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, numpy as np\n"
+        "from navcore.prediction import PREDICTORS\n"
+        "from navcore.types import HumanState\n"
+        "p = PREDICTORS.build('learned')\n"
+        "h = HumanState(id=1, position=np.zeros(2), velocity=np.array([0.5, 0.0]),"
+        " stamp=0.0, dynamic=True)\n"
+        "assert p.predict([h]).samples.shape == (1, 20, 6, 2)\n"
+        "print('torch' in sys.modules)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
+
+
+def test_unknown_back_end_is_refused() -> None:
+    with pytest.raises((ConfigError, ValueError)):
+        PREDICTORS.build({"plugin": "learned", "backend": "jax"})
