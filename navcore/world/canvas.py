@@ -6,7 +6,9 @@ normalised image coordinates (``x' = (u - cx) / fx``, ``y' = (v - cy) / fy``): e
 planar face (``(a, b, c) = n / d`` for the face's plane ``n . p = d`` in the camera frame)
 and ``(0, 0, 1/z)`` for a billboard at depth ``z``. Objects are painted far to near, so the
 id image ends up holding the front-most object at each pixel; ``depth`` evaluates each
-object's plane over the pixels it won (inside its bounding box only).
+object's plane over the pixels it won (inside its bounding box only), into the depth image
+that starts as the floor's depth (a vertical plane seen by a level camera has one depth
+per column).
 """
 
 from __future__ import annotations
@@ -28,16 +30,14 @@ class Canvas:
     def __init__(
         self,
         background: np.ndarray,
-        floor_inv: FloatArray,
+        floor_depth: FloatArray,
         xn: FloatArray,
         yn: FloatArray,
         ids: np.ndarray | None = None,
-        inv: np.ndarray | None = None,
     ) -> None:
-        """background: (H, W, 3) uint8 RGB; floor_inv: (H, W) float32 inverse depth of the
-        floor (0 where there is none); xn: (W,), yn: (H,) normalised pixel coordinates;
-        ids, inv: (H, W) uint16 and float32 buffers to reuse for the id image and the
-        inverse depth (overwritten here)."""
+        """background: (H, W, 3) uint8 RGB; floor_depth: (H, W) float32 depth of the floor
+        (inf where there is none); xn: (W,), yn: (H,) normalised pixel coordinates; ids:
+        (H, W) uint16 buffer to reuse for the id image (overwritten here)."""
         self.rgb = background.copy()
         if ids is None:
             ids = np.zeros(background.shape[:2], dtype=np.uint16)
@@ -45,12 +45,9 @@ class Canvas:
             ids.fill(0)
         self.ids = ids
         self.h, self.w = background.shape[:2]
-        # Inverse depth; billboards painted in patches go here.
-        if inv is None:
-            self._inv = floor_inv.copy()
-        else:
-            np.copyto(inv, floor_inv)
-            self._inv = inv
+        # The depth image itself (returned by ``depth``); billboards painted in patches
+        # write theirs here at once, planes get theirs in ``depth``.
+        self._depth = floor_depth.copy()
         self._xn, self._yn = xn, yn
         self._planes: list[tuple[float, float, float]] = []
         self._boxes: list[list[int]] = []
@@ -209,9 +206,8 @@ class Canvas:
         h, w = patch.shape[:2]
         cv2.cvtColor(patch, cv2.COLOR_RGBA2RGB, dst=self.rgb[y0 : y0 + h, x0 : x0 + w])
         covered = cv2.extractChannel(patch, 3) < 128
-        np.copyto(
-            self._inv[y0 : y0 + h, x0 : x0 + w], np.float32(self._planes[oid - 1][2]), where=covered
-        )
+        depth = np.float32(1.0) / np.float32(self._planes[oid - 1][2])
+        np.copyto(self._depth[y0 : y0 + h, x0 : x0 + w], depth, where=covered)
         np.copyto(self.ids[y0 : y0 + h, x0 : x0 + w], 0, where=covered)
 
     def polylines(self, segments_uv: FloatArray, color: Color, width: int = 1) -> None:
@@ -223,21 +219,26 @@ class Canvas:
     # -- depth -----------------------------------------------------------------------------
     def depth(self) -> np.ndarray:
         """(H, W) float32 depth along the optical axis [m]; inf where nothing was hit."""
-        inv = self._inv
+        depth = self._depth
         xn, yn = self._xn, self._yn
+        one = np.float32(1.0)
         for k, (a, b, c) in enumerate(self._planes):
             x0, y0, x1, y1 = self._boxes[k]
             if x1 <= x0 or y1 <= y0:
                 continue
             won = self.ids[y0:y1, x0:x1] == k + 1
-            box = inv[y0:y1, x0:x1]
+            box = depth[y0:y1, x0:x1]
             if a == 0.0 and b == 0.0:  # a billboard: one depth
-                np.copyto(box, np.float32(c), where=won)
+                np.copyto(box, one / np.float32(c), where=won)
                 continue
-            vals = (np.float32(a) * xn[x0:x1] + np.float32(c))[None, :] + (
-                np.float32(b) * yn[y0:y1]
-            )[:, None]
+            row = np.float32(a) * xn[x0:x1] + np.float32(c)
+            if b == 0.0:
+                # A vertical plane seen by a level camera (a wall): one depth per column.
+                with np.errstate(divide="ignore"):
+                    vals = cv2.repeat((one / row)[None, :], y1 - y0, 1)
+            else:
+                with np.errstate(divide="ignore"):
+                    vals = one / (row[None, :] + (np.float32(b) * yn[y0:y1])[:, None])
             # A masked copy in OpenCV: several times faster than numpy's on large boxes.
             cv2.copyTo(vals, won.view(np.uint8), box)
-        with np.errstate(divide="ignore"):
-            return np.float32(1.0) / inv  # inf where nothing (inverse depth 0)
+        return depth

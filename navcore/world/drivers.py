@@ -74,11 +74,11 @@ class StraightDriver:
             if (T[:3, :3] == _EYE).all():
                 # A translated LiDAR: select on the LiDAR-frame coordinates (no shifted copy
                 # of every point), then shift the few points ahead.
-                t = T[:3, 3]
-                px = pts[:, 0]
-                lo, hi = front - 0.05 - t[0], front + o.look_ahead - t[0]
+                t = T[:3, 3].tolist()
+                px = pts[:, 0].copy()  # contiguous: the comparisons run several times faster
+                lo, hi = np.float32(front - 0.05 - t[0]), np.float32(front + o.look_ahead - t[0])
                 ahead = np.flatnonzero((px > lo) & (px < hi))
-                sub = pts[ahead]
+                sub = np.take(pts, ahead, axis=0)  # far cheaper than pts[ahead]
                 x, y, z = sub[:, 0] + t[0], sub[:, 1] + t[1], sub[:, 2] + t[2]
             else:
                 p = pts @ T[:3, :3].T.astype(np.float32) + T[:3, 3].astype(np.float32)

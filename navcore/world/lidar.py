@@ -184,10 +184,9 @@ class Lidar:
         gathering the pairs' rows and reducing them per azimuth then runs over contiguous
         memory."""
         n_az = self.n_az
-        best = np.tile(self.floor_t, (n_az, 1))
         n_s, n_b, n_c = len(cols.segments), len(cols.box_center), len(cols.cyl_center)
         if n_s + n_b + n_c == 0:
-            return best
+            return np.tile(self.floor_t, (n_az, 1))
         # The azimuths each primitive covers (its angular extent seen from the sensor; all
         # of them for a box or cylinder the sensor is under or over), all primitives at
         # once: walls, then boxes, then cylinders.
@@ -228,7 +227,7 @@ class Lidar:
         i0, cnt = self._index_range(start, span)
         prim, az = self._pairs(i0, cnt)
         if len(prim) == 0:
-            return best
+            return np.tile(self.floor_t, (n_az, 1))
         # Entry and exit distance per pair (the pairs come grouped by primitive).
         e_s, e_b = int(cnt[:n_s].sum()), int(cnt[: n_s + n_b].sum())
         t_in, t_out = np.empty(len(prim)), np.empty(len(prim))
@@ -261,8 +260,10 @@ class Lidar:
         # Per beam, the distance window in which it is inside each primitive's height range.
         z = np.concatenate([cols.segment_z[:n_s], cols.box_z[:n_b], cols.cyl_z[:n_c]])
         lo, hi = _z_window(z, self.options.height, self.inv_tan)  # (primitives, beams)
-        t_hit = np.maximum(np.take(lo, prim, axis=0), t_in[:, None])  # (pairs, beams)
-        upto = np.minimum(np.take(hi, prim, axis=0), t_out[:, None])
+        t_hit = np.take(lo, prim, axis=0)  # (pairs, beams)
+        np.maximum(t_hit, t_in[:, None], out=t_hit)
+        upto = np.take(hi, prim, axis=0)
+        np.minimum(upto, t_out[:, None], out=upto)
         t_hit = np.where((t_hit <= upto) & (t_hit >= 0), t_hit, np.inf)
         # Nearest hit per azimuth over the azimuth-sorted pairs: the first pair of each
         # azimuth, then, rank by rank, the second, third ... pair of the azimuths that have
@@ -282,7 +283,8 @@ class Lidar:
                 g = group[at]
                 nearest[g] = np.minimum(nearest[g], np.take(t_hit, order[at], axis=0))
         if len(first) == n_az:  # every azimuth meets something (inside a room)
-            return np.minimum(best, nearest, out=best)
+            return np.minimum(nearest, self.floor_t, out=nearest)
+        best = np.tile(self.floor_t, (n_az, 1))
         hit = az_sorted[first]
         best[hit] = np.minimum(best[hit], nearest)
         return best

@@ -88,7 +88,9 @@ class Renderer:
         w, h = camera.width, camera.height
         self.xn = ((np.arange(w) - camera.cx) / camera.fx).astype(np.float32)
         self.yn = ((np.arange(h) - camera.cy) / camera.fy).astype(np.float32)
-        self.floor_inv, self.background = self._background()
+        floor_inv, self.background = self._background()
+        with np.errstate(divide="ignore"):
+            self.floor_depth = np.float32(1.0) / floor_inv  # inf above the horizon
         self.panels = split_walls(scene, options.panel)
         self.panel_centres = self.panels.corners.mean(axis=1)
         self.props = [PropFigure(p) for p in scene.props]
@@ -101,7 +103,6 @@ class Renderer:
         }
         self.tiles = self._tiles()
         self._ids = np.zeros((h, w), dtype=np.uint16)
-        self._inv = np.zeros((h, w), dtype=np.float32)
 
     def _background(self) -> tuple[np.ndarray, np.ndarray]:
         """Floor inverse depth (H, W) float32 and the sky/floor background (H, W, 3)."""
@@ -184,9 +185,8 @@ class Renderer:
     ) -> tuple[np.ndarray, np.ndarray]:
         """(H, W, 3) uint8 RGB and (H, W) float32 depth [m] from the robot at ``pose``."""
         view = View(self.camera, pose.matrix4(), self.options.fog)
-        # The id image and the inverse depth stay inside the renderer: one buffer each
-        # serves every frame.
-        canvas = Canvas(self.background, self.floor_inv, self.xn, self.yn, self._ids, self._inv)
+        # The id image stays inside the renderer: one buffer serves every frame.
+        canvas = Canvas(self.background, self.floor_depth, self.xn, self.yn, self._ids)
         self._draw_tiles(canvas, view)
         walls = WallFrame(self.panels, self.panel_centres, view, self.options)
         self.prop_faces.project(view)

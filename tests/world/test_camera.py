@@ -152,3 +152,27 @@ def test_people_behind_the_camera_or_beside_it_leave_the_frame_unchanged() -> No
     # ... while the one ahead is drawn (the frame differs from the empty hall).
     empty, _, _ = render()
     assert not np.array_equal(img, empty)
+
+
+def test_a_tilted_camera_sees_the_wall_ahead_at_each_rays_depth() -> None:
+    # Tilted down, the walls are no longer vertical in the camera frame: every pixel of the
+    # wall ahead (x = 5 m) has the depth at which its own ray meets that plane.
+    sim = Simulator(
+        parse_scenario(corridor(walls=[*corridor()["walls"], FRONT])),
+        {"camera_rate": 5.0, "camera": {"pitch": 12.0}},
+        seed=0,
+    )
+    frame, _ = sim.reset(seed=0)
+    depth, cam = frame.depth, sim.camera
+    assert depth is not None
+    T = sim.robot_pose.matrix4() @ cam.T_robot_camera
+    rows, cols = np.mgrid[0 : cam.height, 0 : cam.width]
+    rays = np.stack([(cols - cam.cx) / cam.fx, (rows - cam.cy) / cam.fy, np.ones(rows.shape)], -1)
+    d = rays @ T[:3, :3].T  # map-frame ray per unit optical depth
+    with np.errstate(divide="ignore"):
+        z = (5.0 - T[0, 3]) / d[..., 0]
+    hit = T[:3, 3] + z[..., None] * d
+    on_wall = (z > 0) & (hit[..., 2] > 0.05) & (hit[..., 2] < 2.95) & (np.abs(hit[..., 1]) < 2.9)
+    assert on_wall.sum() > 20000
+    assert np.allclose(depth[on_wall], z[on_wall], rtol=1e-4)
+    assert len(np.unique(np.round(depth[on_wall][:, None], 3))) > 50  # not one per column
