@@ -142,6 +142,26 @@ class Canvas:
         cv2.addWeighted(layer, alpha, sub, 1.0 - alpha, 0.0, dst=sub)
         cv2.fillConvexPoly(self.ids, pts, oid, cv2.LINE_8, SHIFT)
 
+    def blend_many(
+        self, polys: list[np.ndarray], colors: list[Color], alpha: float, oid: int
+    ) -> None:
+        """``blend_fixed`` of several convex polygons that do not overlap (fixed-point
+        pixels, each (K, 2) int32, the caller grew the object's box) in one blend over their
+        common box."""
+        allp = np.concatenate(polys)
+        x0, y0 = max(int(allp[:, 0].min()) >> SHIFT, 0), max(int(allp[:, 1].min()) >> SHIFT, 0)
+        x1 = min((int(allp[:, 0].max()) >> SHIFT) + 2, self.w)
+        y1 = min((int(allp[:, 1].max()) >> SHIFT) + 2, self.h)
+        if x1 <= x0 or y1 <= y0:
+            return
+        sub = self.rgb[y0:y1, x0:x1]
+        layer = sub.copy()
+        corner = np.array([x0 << SHIFT, y0 << SHIFT], dtype=np.int32)
+        for pts, color in zip(polys, colors, strict=True):
+            cv2.fillConvexPoly(layer, pts - corner, color, cv2.LINE_AA, SHIFT)
+            cv2.fillConvexPoly(self.ids, pts, oid, cv2.LINE_8, SHIFT)
+        cv2.addWeighted(layer, alpha, sub, 1.0 - alpha, 0.0, dst=sub)
+
     def line(
         self,
         a: Point,

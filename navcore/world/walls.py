@@ -154,7 +154,8 @@ class WallFrame:
         if len(idx) == 0:
             return
         # Every point in fixed-point pixels (valid where in front of the near plane).
-        self.front = (pc[:, 2] >= view.near).tolist()
+        self.front_arr = pc[:, 2] >= view.near
+        self.front = self.front_arr.tolist()
         zs = np.maximum(pc[:, 2], view.near)
         uv = pc[:, :2] / zs[:, None] * np.array([cam.fx, cam.fy]) + np.array([cam.cx, cam.cy])
         self.fix = np.round(np.clip(uv, -1e5, 1e5) * SCALE).astype(np.int32)
@@ -253,6 +254,10 @@ class WallFrame:
                 runs.append([p])
         first = panels[0]
         alpha = options.glass_alpha if self.glass[first] else None
+        c, sp = self._corner, self._strip_point
+        quads: list[tuple[list[int], Color]] = []
+        strips: list[tuple[list[list[int]], Color]] = []
+        on = self.strip_on[first]  # the same strips on every panel of a wall
         for run in runs:
             i, j = run[0], run[-1]
             middle = run[len(run) // 2]
@@ -265,20 +270,41 @@ class WallFrame:
                 max(q[2] for q in b),
                 max(q[3] for q in b),
             )
-            c = self._corner
-            self._fill(canvas, [c(i, 0), c(j, 1), c(j, 2), c(i, 3)], color, oid, alpha)
-            on = self.strip_on[i]
-            sp = self._strip_point
-            for s in range(N_STRIPS):
-                if not on[s]:
-                    continue
-                if s < MERGED_STRIPS:
-                    pts = [sp(i, s, 0), sp(j, s, 1), sp(j, s, 2), sp(i, s, 3)]
-                    self._fill(canvas, pts, strip_color[s], None, None)
-                else:
-                    for p in run:
-                        pts = [sp(p, s, 0), sp(p, s, 1), sp(p, s, 2), sp(p, s, 3)]
-                        self._fill(canvas, pts, strip_color[s], None, None)
+            quads.append(([c(i, 0), c(j, 1), c(j, 2), c(i, 3)], color))
+            # Strips that do not overlap go in one fill: the merged ones (along the bottom
+            # and the top), then each kind of per-panel strip.
+            along = [[sp(i, s, 0), sp(j, s, 1), sp(j, s, 2), sp(i, s, 3)]
+                     for s in range(MERGED_STRIPS) if on[s]]  # fmt: skip
+            if along:
+                strips.append((along, strip_color[0]))
+            for s in range(MERGED_STRIPS, N_STRIPS):
+                if on[s]:
+                    strips.append(
+                        ([[sp(p, s, 0), sp(p, s, 1), sp(p, s, 2), sp(p, s, 3)] for p in run],
+                         strip_color[s])
+                    )  # fmt: skip
+        if alpha is not None and len(quads) > 1 and all(self.front[q] for q, _ in quads for q in q):
+            # Glass: every run tinted in one blend over their common box.
+            canvas.blend_many([self.fix[q] for q, _ in quads], [k for _, k in quads], alpha, oid)
+        else:
+            for q, color in quads:
+                self._fill(canvas, q, color, oid, alpha)
+        for polys, color in strips:
+            self._fill_many(canvas, polys, color)
+
+    def _fill_many(self, canvas: Canvas, polys: list[list[int]], color: Color) -> None:
+        """Colour-only fill of polygons that do not overlap: those in front of the near
+        plane in one anti-aliased fill, the others clipped one by one."""
+        idx = np.array(polys)
+        ok = self.front_arr[idx].all(axis=1)
+        if ok.all():
+            cv2.fillPoly(canvas.rgb, list(self.fix[idx]), color, cv2.LINE_AA, SHIFT)
+            return
+        if ok.any():
+            cv2.fillPoly(canvas.rgb, list(self.fix[idx[ok]]), color, cv2.LINE_AA, SHIFT)
+        for q, whole in zip(polys, ok.tolist(), strict=True):
+            if not whole:
+                self._fill(canvas, q, color, None, None)
 
 
 def overlaps(a: Box, b: Box) -> bool:
