@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from navcore.control.vec import clamp, row_norm
 from navcore.types import FloatArray
 
 
@@ -35,7 +36,7 @@ def footprint_extent(
     corner = np.arctan2(half_width, half_length)
     a = np.abs(np.arctan2(np.sin(b), np.cos(b)))  # [0, pi]
     a = np.minimum(a, np.pi - a)  # symmetric front/back: [0, pi/2]
-    lo, hi = np.clip(a - margin, 0.0, np.pi / 2), np.clip(a + margin, 0.0, np.pi / 2)
+    lo, hi = clamp(a - margin, 0.0, np.pi / 2), clamp(a + margin, 0.0, np.pi / 2)
 
     def extent(x: FloatArray) -> FloatArray:
         c = np.maximum(np.abs(np.cos(x)), 1e-12)
@@ -65,11 +66,11 @@ def neighbour_extent(
     """
     rel = np.asarray(rel_robot, dtype=np.float64).reshape(-1, 2)
     vr = np.asarray(rel_velocity, dtype=np.float64).reshape(-1, 2)
-    speed = np.linalg.norm(vr, axis=1)
+    speed = row_norm(vr)
     u = vr / np.maximum(speed, 1e-9)[:, None]
     ahead = np.sum(rel * u, axis=1)
     closest = rel - ahead[:, None] * u  # closest approach if the relative motion goes on
-    passing = (speed > 0.05) & (ahead > 0.0) & (np.linalg.norm(closest, axis=1) >= clearance)
+    passing = (speed > 0.05) & (ahead > 0.0) & (row_norm(closest) >= clearance)
     toward = np.where(passing[:, None], closest, rel)
     bearing = np.arctan2(toward[:, 1], toward[:, 0])
     return footprint_extent(bearing, half_length, half_width, margin=margin)

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from navcore.control.vec import clamp, row_norm
 from navcore.types import FloatArray
 
 IntArray = npt.NDArray[np.int64]
@@ -50,13 +51,13 @@ class ObstacleSet:
     def from_segments(segments: FloatArray) -> ObstacleSet:
         """(K, 2, 2) segments -> K two-vertex obstacles (segments shorter than 1 nm dropped)."""
         seg = np.asarray(segments, dtype=np.float64).reshape(-1, 2, 2)
-        seg = seg[np.linalg.norm(seg[:, 1] - seg[:, 0], axis=1) > MIN_EDGE]
+        seg = seg[row_norm(seg[:, 1] - seg[:, 0]) > MIN_EDGE]
         k = len(seg)
         points = seg.reshape(-1, 2)
         idx = np.arange(2 * k, dtype=np.int64)
         other = idx ^ 1  # 0 <-> 1, 2 <-> 3, ...
         d = points[other] - points
-        direction = d / np.linalg.norm(d, axis=1, keepdims=True)
+        direction = d / row_norm(d)[:, None]
         return ObstacleSet(points, other, other.copy(), direction, np.ones(2 * k, dtype=bool))
 
     @staticmethod
@@ -108,7 +109,7 @@ class ObstacleSet:
         ap = a - p
         left_of = ap[:, 0] * ab[:, 1] - ap[:, 1] * ab[:, 0]
         r = np.sum((p - a) * ab, axis=1) / np.sum(ab * ab, axis=1)
-        closest = a + np.clip(r, 0.0, 1.0)[:, None] * ab
+        closest = a + clamp(r, 0.0, 1.0)[:, None] * ab
         dist_sq = np.sum((p - closest) ** 2, axis=1)
         ok = np.flatnonzero((left_of < 0.0) & (dist_sq < range_ * range_))
         return ok[np.argsort(dist_sq[ok], kind="stable")]

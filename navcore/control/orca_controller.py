@@ -44,6 +44,7 @@ from navcore.control.recovery import Recovery, RecoveryOptions
 from navcore.control.responsibility import make_rule
 from navcore.control.safety import FootprintGuard
 from navcore.control.subgoal import lookahead_point, preferred_velocity
+from navcore.control.vec import clamp, row_norm
 from navcore.geometry import point_segment_distance
 from navcore.types import FloatArray, HumanState, VelocityCommand, wrap_angle
 
@@ -191,7 +192,7 @@ class OrcaController:
         if people:
             pp = np.array([p.position for p in people], dtype=np.float64).reshape(-1, 2)
             pv = np.array([p.velocity for p in people], dtype=np.float64).reshape(-1, 2)
-            d = np.linalg.norm(pp - pos, axis=1)
+            d = row_norm(pp - pos)
             keep = np.flatnonzero(d < o.neighbor_dist)
             keep = keep[np.argsort(d[keep], kind="stable")][: o.max_neighbors]
             pp, pv = pp[keep], pv[keep]
@@ -246,7 +247,7 @@ class OrcaController:
         b = obstacles.points[obstacles.next]
         ab = b - a
         rel = state.position - a
-        t = np.clip(np.sum(rel * ab, axis=1) / np.maximum(np.sum(ab * ab, axis=1), 1e-12), 0, 1)
+        t = clamp(np.sum(rel * ab, axis=1) / np.maximum(np.sum(ab * ab, axis=1), 1e-12), 0, 1)
         closest = a + t[:, None] * ab
         rel_robot = state.pose.inverse_transform_points(closest)
         pref_robot = self._to_robot(state, np.asarray(pref, dtype=np.float64)[None, :])

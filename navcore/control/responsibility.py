@@ -30,6 +30,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from navcore.control.vec import clamp, row_norm
 from navcore.types import FloatArray
 
 DEGENERATE = 1e-9  # [m] or [m/s] below which a relative position/velocity has no direction
@@ -51,11 +52,11 @@ def velocity_guided_share(
         raise ValueError(f"max_share must lie in [0.5, 1], got {max_share}")
     p = np.asarray(rel_position, dtype=np.float64).reshape(-1, 2)
     v = np.asarray(rel_velocity, dtype=np.float64).reshape(-1, 2)
-    np_ = np.linalg.norm(p, axis=1)
-    nv = np.linalg.norm(v, axis=1)
+    np_ = row_norm(p)
+    nv = row_norm(v)
     ok = (np_ > DEGENERATE) & (nv > DEGENERATE)
     cos = np.einsum("ij,ij->i", p, v) / np.where(ok, np_ * nv, 1.0)
-    theta = np.arccos(np.clip(cos, -1.0, 1.0))
+    theta = np.arccos(clamp(cos, -1.0, 1.0))
     ramp = max_share - (max_share - 0.5) * theta / (math.pi / 2.0)
     return np.where(ok & (theta < math.pi / 2.0), ramp, 0.5)
 

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from navcore.control.vec import NEXT_CORNER, clamp, row_norm
 from navcore.geometry import footprint_polygon, point_polygon_distance, polygon_edges
 from navcore.types import FloatArray, Pose2D, VelocityCommand
 
@@ -70,7 +71,7 @@ def _point_edge_distance(
     arithmetic, component-wise)."""
     abx, aby = bx - ax, by - ay
     denom = np.maximum(abx * abx + aby * aby, 1e-18)
-    t = np.clip(((px - ax) * abx + (py - ay) * aby) / denom, 0.0, 1.0)
+    t = clamp(((px - ax) * abx + (py - ay) * aby) / denom, 0.0, 1.0)
     dx, dy = px - (ax + t * abx), py - (ay + t * aby)
     return np.sqrt(dx * dx + dy * dy)
 
@@ -79,7 +80,7 @@ def _inside(px: FloatArray, py: FloatArray, cx: FloatArray, cy: FloatArray) -> B
     """(P, N) whether N points (N,) lie inside each of P quadrilaterals with corners (P, 4)
     (even-odd rule, ``points_in_polygon``'s arithmetic)."""
     x0, y0 = cx[:, None, :], cy[:, None, :]
-    x1, y1 = np.roll(cx, -1, axis=1)[:, None, :], np.roll(cy, -1, axis=1)[:, None, :]
+    x1, y1 = cx[:, NEXT_CORNER][:, None, :], cy[:, NEXT_CORNER][:, None, :]
     x, y = px[None, :, None], py[None, :, None]
     crosses = (y0 > y) != (y1 > y)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -119,7 +120,7 @@ class FootprintGuard:
         best = np.full(len(poses), math.inf)
         # edges of each footprint: corner k to corner k + 1, (P, 4, 1)
         ax, ay = cx[:, :, None], cy[:, :, None]
-        bx, by = np.roll(cx, -1, axis=1)[:, :, None], np.roll(cy, -1, axis=1)[:, :, None]
+        bx, by = cx[:, NEXT_CORNER][:, :, None], cy[:, NEXT_CORNER][:, :, None]
         if len(segments):
             s = np.asarray(segments, dtype=np.float64)
             qx1, qy1, qx2, qy2 = s[:, 0, 0], s[:, 0, 1], s[:, 1, 0], s[:, 1, 1]
@@ -189,10 +190,10 @@ class FootprintGuard:
         reach = math.hypot(self.half_length, self.half_width) + 1.0
         if len(segs):
             mid = segs.mean(axis=1)
-            half = np.linalg.norm(segs[:, 1] - segs[:, 0], axis=1) / 2
-            segs = segs[np.linalg.norm(mid - pose.xy, axis=1) - half < reach]
+            half = row_norm(segs[:, 1] - segs[:, 0]) / 2
+            segs = segs[row_norm(mid - pose.xy) - half < reach]
         if len(ppl):
-            ppl = ppl[np.linalg.norm(ppl - pose.xy, axis=1) < reach + self.person_radius]
+            ppl = ppl[row_norm(ppl - pose.xy) < reach + self.person_radius]
         if not len(segs) and not len(ppl):
             return cmd, False  # nothing in reach: every clearance is infinite
         # The pose now and the command's roll-out, judged in one pass.

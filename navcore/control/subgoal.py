@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from navcore.control.vec import clamp, row_norm
 from navcore.types import FloatArray
 
 
@@ -44,11 +45,11 @@ def project_onto_path(path: FloatArray, position: FloatArray) -> PathProjection:
         return PathProjection(p[0].copy(), 0.0, float(np.linalg.norm(q - p[0])), 0.0)
     a, b = p[:-1], p[1:]
     ab = b - a
-    seg_len = np.linalg.norm(ab, axis=1)
+    seg_len = row_norm(ab)
     denom = np.maximum(seg_len * seg_len, 1e-18)
-    t = np.clip(np.einsum("ij,ij->i", q - a, ab) / denom, 0.0, 1.0)
+    t = clamp(np.einsum("ij,ij->i", q - a, ab) / denom, 0.0, 1.0)
     closest = a + t[:, None] * ab
-    d = np.linalg.norm(closest - q, axis=1)
+    d = row_norm(closest - q)
     k = int(np.argmin(d))
     start = np.concatenate([[0.0], np.cumsum(seg_len)])
     s = float(start[k] + t[k] * seg_len[k])
@@ -60,7 +61,7 @@ def point_at_arclength(path: FloatArray, s: float) -> FloatArray:
     p = _as_path(path)
     if len(p) == 1:
         return p[0].copy()
-    seg_len = np.linalg.norm(np.diff(p, axis=0), axis=1)
+    seg_len = row_norm(np.diff(p, axis=0))
     start = np.concatenate([[0.0], np.cumsum(seg_len)])
     s = min(max(s, 0.0), float(start[-1]))
     return np.array([np.interp(s, start, p[:, 0]), np.interp(s, start, p[:, 1])])
