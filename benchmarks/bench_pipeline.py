@@ -20,6 +20,10 @@ preempts long calls; ``90s cpu`` is the same estimate from CPU time.
 
 Predictions and the full costmap are made on planning ticks and at the planning rate (see
 ``navcore.pipeline``); ``--predict-every-tick`` makes them on every tick, as before.
+
+The learned predictor runs in numpy (torch is never imported); ``--torch-predictor`` runs
+its torch back end instead, whose import is most of the first scenario's set-up. Run it in
+a fresh process: once imported, torch costs nothing more.
 """
 
 from __future__ import annotations
@@ -42,7 +46,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--scenarios", nargs="*", default=None)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--predict-every-tick", action="store_true")
+    ap.add_argument("--torch-predictor", action="store_true")
     args = ap.parse_args(argv)
+    config = None
+    if args.torch_predictor:
+        config = {"prediction": {"plugin": "learned", "backend": "torch"}}
     names = args.scenarios or scenario_names()
 
     print(
@@ -88,6 +96,7 @@ def main(argv: list[str] | None = None) -> int:
             name,
             "social",
             seed=args.seed,
+            config=config,
             on_tick=on_tick,
             predict_every_tick=args.predict_every_tick,
         )
