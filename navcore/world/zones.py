@@ -9,6 +9,7 @@ follows the people it is anchored to.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Mapping
 
@@ -26,26 +27,32 @@ def band_polygon(centre_line: FloatArray, width: float, extend: float = 0.0) -> 
     Joints are mitred (the offset at an inner vertex follows the bisector of its two
     segments, scaled so the strip keeps its width); both ends are pushed out by ``extend``.
     """
-    p = np.asarray(centre_line, dtype=np.float64).copy()
-    seg = np.diff(p, axis=0)
-    seg_len = np.linalg.norm(seg, axis=1)
-    if np.any(seg_len < 1e-9):
-        raise ValueError("band anchors must be distinct consecutive points")
-    tangent = seg / seg_len[:, None]
-    p[0] -= tangent[0] * extend
-    p[-1] += tangent[-1] * extend
-    normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
-    offsets = np.empty_like(p)
-    offsets[0], offsets[-1] = normal[0], normal[-1]
-    if len(p) > 2:
-        mid = normal[:-1] + normal[1:]
-        mid /= np.maximum(np.linalg.norm(mid, axis=1, keepdims=True), 1e-9)
-        cos_half = np.maximum(np.sum(mid * normal[1:], axis=1, keepdims=True), 0.2)
-        offsets[1:-1] = mid / cos_half
+    # A few points per band, every step: plain floats are several times cheaper than small
+    # arrays here.
+    p = np.asarray(centre_line, dtype=np.float64).reshape(-1, 2).tolist()
+    tangents = []
+    for (ax, ay), (bx, by) in itertools.pairwise(p):
+        length = math.hypot(bx - ax, by - ay)
+        if length < 1e-9:
+            raise ValueError("band anchors must be distinct consecutive points")
+        tangents.append(((bx - ax) / length, (by - ay) / length))
+    (t0x, t0y), (t1x, t1y) = tangents[0], tangents[-1]
+    p[0] = [p[0][0] - t0x * extend, p[0][1] - t0y * extend]
+    p[-1] = [p[-1][0] + t1x * extend, p[-1][1] + t1y * extend]
+    normals = [(-ty, tx) for tx, ty in tangents]
+    offsets = [normals[0]]
+    for (ax, ay), (bx, by) in itertools.pairwise(normals):
+        mx, my = ax + bx, ay + by
+        norm = max(math.hypot(mx, my), 1e-9)
+        mx, my = mx / norm, my / norm
+        cos_half = max(mx * bx + my * by, 0.2)
+        offsets.append((mx / cos_half, my / cos_half))
+    offsets.append(normals[-1])
     h = width / 2.0
-    left, right = p + h * offsets, p - h * offsets
+    right = [(x - h * ox, y - h * oy) for (x, y), (ox, oy) in zip(p, offsets, strict=True)]
+    left = [(x + h * ox, y + h * oy) for (x, y), (ox, oy) in zip(p, offsets, strict=True)]
     # Out along the right side and back along the left: counter-clockwise.
-    return np.vstack([right, left[::-1]])
+    return np.array(right + left[::-1], dtype=np.float64)
 
 
 def zone_at(
