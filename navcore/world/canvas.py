@@ -34,16 +34,21 @@ class Canvas:
         xn: FloatArray,
         yn: FloatArray,
         ids: np.ndarray | None = None,
+        first_id: int = 1,
     ) -> None:
         """background: (H, W, 3) uint8 RGB; floor_depth: (H, W) float32 depth of the floor
         (inf where there is none); xn: (W,), yn: (H,) normalised pixel coordinates; ids:
-        (H, W) uint16 buffer to reuse for the id image (overwritten here)."""
+        (H, W) uint16 buffer to reuse for the id image; first_id: this frame's first object
+        id. With ``first_id`` 1 the buffer is cleared; above 1 it is kept as it is, on the
+        promise that it holds only ids below ``first_id`` (earlier frames', which no object
+        of this frame has), so it need not be cleared every frame."""
         self.rgb = background.copy()
         if ids is None:
             ids = np.zeros(background.shape[:2], dtype=np.uint16)
-        else:
+        elif first_id <= 1:
             ids.fill(0)
         self.ids = ids
+        self.first_id = max(first_id, 1)
         self.h, self.w = background.shape[:2]
         # The depth image itself (returned by ``depth``); billboards painted in patches
         # write theirs here at once, planes get theirs in ``depth``.
@@ -55,11 +60,17 @@ class Canvas:
     # -- ids -------------------------------------------------------------------------------
     def new_id(self, plane: tuple[float, float, float]) -> int:
         """A fresh object id with its inverse-depth plane (a, b, c)."""
-        if len(self._planes) >= 65534:
+        oid = self.first_id + len(self._planes)
+        if oid > 65535:
             raise RuntimeError("too many objects in one frame")
         self._planes.append(plane)
         self._boxes.append([self.w, self.h, 0, 0])
-        return len(self._planes)
+        return oid
+
+    @property
+    def next_id(self) -> int:
+        """The first id after this frame's objects."""
+        return self.first_id + len(self._planes)
 
     def billboard_id(self, depth: float) -> int:
         return self.new_id((0.0, 0.0, 1.0 / max(depth, 1e-6)))
@@ -68,7 +79,7 @@ class Canvas:
         """Extend the object's bounding box by a pixel rectangle; False when off-image."""
         if x1 < 0 or y1 < 0 or x0 >= self.w or y0 >= self.h:
             return False
-        b = self._boxes[oid - 1]
+        b = self._boxes[oid - self.first_id]
         xa, ya = max(int(x0), 0), max(int(y0), 0)
         xb, yb = min(int(x1) + 2, self.w), min(int(y1) + 2, self.h)
         if xa < b[0]:
@@ -226,7 +237,7 @@ class Canvas:
         h, w = patch.shape[:2]
         cv2.cvtColor(patch, cv2.COLOR_RGBA2RGB, dst=self.rgb[y0 : y0 + h, x0 : x0 + w])
         covered = cv2.extractChannel(patch, 3) < 128
-        depth = np.float32(1.0) / np.float32(self._planes[oid - 1][2])
+        depth = np.float32(1.0) / np.float32(self._planes[oid - self.first_id][2])
         np.copyto(self._depth[y0 : y0 + h, x0 : x0 + w], depth, where=covered)
         np.copyto(self.ids[y0 : y0 + h, x0 : x0 + w], 0, where=covered)
 
@@ -246,7 +257,7 @@ class Canvas:
             x0, y0, x1, y1 = self._boxes[k]
             if x1 <= x0 or y1 <= y0:
                 continue
-            won = self.ids[y0:y1, x0:x1] == k + 1
+            won = self.ids[y0:y1, x0:x1] == self.first_id + k
             box = depth[y0:y1, x0:x1]
             if a == 0.0 and b == 0.0:  # a billboard: one depth
                 np.copyto(box, one / np.float32(c), where=won)

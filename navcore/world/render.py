@@ -30,6 +30,8 @@ from navcore.world.scene import Scene
 from navcore.world.view import FOG, View
 from navcore.world.walls import Box, WallFrame, paint_order, split_walls
 
+IDS_PER_FRAME = 8192
+"""ids always left for one frame's objects before the id buffer is cleared"""
 FLOOR_COLOR = np.array([168, 160, 150], dtype=np.float64)
 SKY_TOP, SKY_HORIZON = np.array([120, 160, 210.0]), np.array([215, 228, 240.0])
 
@@ -103,6 +105,7 @@ class Renderer:
         }
         self.tiles = self._tiles()
         self._ids = np.zeros((h, w), dtype=np.uint16)
+        self._next_id = 1  # the id buffer holds only ids below this (see Canvas)
 
     def _background(self) -> tuple[np.ndarray, np.ndarray]:
         """Floor inverse depth (H, W) float32 and the sky/floor background (H, W, 3)."""
@@ -185,8 +188,14 @@ class Renderer:
     ) -> tuple[np.ndarray, np.ndarray]:
         """(H, W, 3) uint8 RGB and (H, W) float32 depth [m] from the robot at ``pose``."""
         view = View(self.camera, pose.matrix4(), self.options.fog)
-        # The id image stays inside the renderer: one buffer serves every frame.
-        canvas = Canvas(self.background, self.floor_depth, self.xn, self.yn, self._ids)
+        # The id image stays inside the renderer: one buffer serves every frame, cleared
+        # only when the ids run out (each frame's objects take ids after the last frame's).
+        if self._next_id > 65535 - IDS_PER_FRAME:
+            self._next_id = 1
+        canvas = Canvas(
+            self.background, self.floor_depth, self.xn, self.yn, self._ids, self._next_id
+        )
+        self._next_id = 65536  # until this frame is done: a frame that fails clears the buffer
         self._draw_tiles(canvas, view)
         walls = WallFrame(self.panels, self.panel_centres, view, self.options)
         self.prop_faces.project(view)
@@ -214,4 +223,5 @@ class Renderer:
                 self.props[ref].draw(canvas, view, self.prop_faces)  # type: ignore[index]
             else:
                 figures.draw(canvas, ref)  # type: ignore[arg-type]
+        self._next_id = canvas.next_id
         return canvas.rgb, canvas.depth()

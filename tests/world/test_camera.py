@@ -176,3 +176,26 @@ def test_a_tilted_camera_sees_the_wall_ahead_at_each_rays_depth() -> None:
     assert on_wall.sum() > 20000
     assert np.allclose(depth[on_wall], z[on_wall], rtol=1e-4)
     assert len(np.unique(np.round(depth[on_wall][:, None], 3))) > 50  # not one per column
+
+
+def test_frames_after_frames_match_a_fresh_renderer_across_the_id_wrap() -> None:
+    # The id buffer is not cleared between frames (each frame takes ids after the last's):
+    # what earlier frames left in it never shows in a later frame's depth, also when the
+    # ids run out and the buffer is cleared.
+    from navcore.types import Pose2D
+
+    doc = parse_scenario(corridor(walls=[*corridor()["walls"], FRONT]))
+    person = {"id": 1, "activity": "standing", "position": [3.0, 0.5], "heading_deg": 180}
+    with_person = parse_scenario(corridor(walls=[*corridor()["walls"], FRONT], people=[person]))
+    a = Simulator(with_person, seed=0)
+    people = a.truth().people
+    poses = [Pose2D(0.0, 0.0, 0.0), Pose2D(1.0, -1.0, 0.6), Pose2D(2.0, 1.0, -0.8)]
+    fresh = [Simulator(doc, seed=0).renderer.render(p, people) for p in poses]
+    r = Simulator(doc, seed=0).renderer
+    for start in (None, 65535 - 8192 - 3, 65535 - 8192 + 5):
+        if start is not None:
+            r._next_id = start
+        for pose, (rgb, depth) in zip(poses, fresh, strict=True):
+            rgb2, depth2 = r.render(pose, people)
+            assert np.array_equal(rgb, rgb2) and np.array_equal(depth, depth2)
+    assert r._next_id < 100  # the buffer was cleared when the ids ran out
