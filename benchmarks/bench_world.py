@@ -4,7 +4,7 @@ Run: ``taskset -c 1 python -m benchmarks.bench_world``. Prints the median time o
 against its target:
 
 - one scan of the 16 x 1800-ray LiDAR in the queuing scene (its walls and props) with 10
-  people, and the plain vectorised per-ray cast (``reference_ranges``, every ray against
+  people (with the cast and the turning of ranges into noisy points apart), and the plain vectorised per-ray cast (``reference_ranges``, every ray against
   every primitive) on the same scene, with their ratio;
 - one 640 x 480 frame with its depth image, in the same scene with 10 people, and in each
   shipped scenario as it starts;
@@ -74,11 +74,14 @@ def scan_case() -> None:
     local = cols.to_frame(x, y, th)
     fast = median_ms(lambda: lidar.scan(cols, x, y, th, rng), 50)
     ranges = median_ms(lambda: lidar.ranges(local), 50)
+    t = lidar.ranges(local)
+    points = median_ms(lambda: lidar.points(t, rng), 50)
     ref = median_ms(lambda: lidar.points(reference_ranges(lidar, local), rng), 5)
     agree = np.allclose(lidar.ranges(local), reference_ranges(lidar, local))
     print(f"lidar scan, 16 x 1800 rays, queuing + 10 people ({cols.count} primitives):")
     print(f"  shared-azimuth cast + points : {fmt(fast)}  (target {SCAN_TARGET_MS} ms)")
     print(f"    of which ranges            : {fmt(ranges)}")
+    print(f"    of which points            : {fmt(points)}")
     print(f"  plain per-ray cast + points  : {fmt(ref)}  (same scan: {agree})")
     print(
         f"  ratio plain / shared         : {ref[0] / fast[0]:7.1f} x wall {ref[1] / fast[1]:5.1f} x cpu"
