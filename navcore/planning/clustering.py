@@ -123,14 +123,24 @@ def select_representatives(
         return []
     order = np.argsort(costs, kind="stable")
     leaders: list[int] = []
-    for i in order:
-        if not leaders or dist[i, leaders].min() > threshold:
-            leaders.append(int(i))
+    # Each path's distance to its nearest leader so far: one column per new leader.
+    nearest = np.full(P, np.inf)
+    for i in order.tolist():
+        if not leaders or nearest[i] > threshold:
+            leaders.append(i)
+            np.minimum(nearest, _column(dist, i), out=nearest)
     chosen = _farthest_first(dist, leaders, [leaders[0]], max_count, 0.0)
     if len(chosen) < min_count:
         rest = [int(i) for i in order if int(i) not in chosen]
         chosen = _farthest_first(dist, rest, chosen, min_count, distinct)
     return chosen
+
+
+def _column(dist: FloatArray | HausdorffColumns, j: int) -> FloatArray:
+    """(P,) distances of every path to path ``j``."""
+    if isinstance(dist, HausdorffColumns):
+        return dist.column(j)
+    return np.asarray(dist)[:, j]
 
 
 def _farthest_first(
@@ -144,10 +154,17 @@ def _farthest_first(
     ``count``, taking only members farther than ``distinct`` from everything chosen."""
     chosen = list(chosen)
     pool = [i for i in pool if i not in chosen]
+    if len(chosen) >= count or not pool:
+        return chosen
+    # Each path's distance to the nearest chosen one, updated as paths are chosen.
+    gap_all = _column(dist, chosen[0]).copy()
+    for c in chosen[1:]:
+        np.minimum(gap_all, _column(dist, c), out=gap_all)
     while len(chosen) < count and pool:
-        gap = dist[np.ix_(pool, chosen)].min(axis=1)
+        gap = gap_all[pool]
         k = int(np.argmax(gap))  # first maximum: the cheaper on ties
         if gap[k] <= distinct:
             break
         chosen.append(pool.pop(k))
+        np.minimum(gap_all, _column(dist, chosen[-1]), out=gap_all)
     return chosen
