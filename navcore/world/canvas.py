@@ -13,6 +13,7 @@ per column).
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 
 import cv2
@@ -24,6 +25,14 @@ SHIFT = 3  # sub-pixel bits for OpenCV drawing
 SCALE = 1 << SHIFT
 Color = tuple[int, int, int]
 Point = Sequence[float] | FloatArray
+
+
+@functools.cache
+def _zeros_u16(h: int, w: int) -> np.ndarray:
+    """A read-only (h, w) uint16 zero image, shared by every canvas of that size."""
+    z = np.zeros((h, w), dtype=np.uint16)
+    z.flags.writeable = False
+    return z
 
 
 class Canvas:
@@ -56,6 +65,7 @@ class Canvas:
         self._xn, self._yn = xn, yn
         self._planes: list[tuple[float, float, float]] = []
         self._boxes: list[list[int]] = []
+        self._zero_ids = _zeros_u16(self.h, self.w)  # source of the ids' masked copies
 
     # -- ids -------------------------------------------------------------------------------
     def new_id(self, plane: tuple[float, float, float]) -> int:
@@ -236,10 +246,12 @@ class Canvas:
         an object painted over it later sets its own id)."""
         h, w = patch.shape[:2]
         cv2.cvtColor(patch, cv2.COLOR_RGBA2RGB, dst=self.rgb[y0 : y0 + h, x0 : x0 + w])
-        covered = cv2.extractChannel(patch, 3) < 128
-        depth = np.float32(1.0) / np.float32(self._planes[oid - self.first_id][2])
-        np.copyto(self._depth[y0 : y0 + h, x0 : x0 + w], depth, where=covered)
-        np.copyto(self.ids[y0 : y0 + h, x0 : x0 + w], 0, where=covered)
+        # Masked copies in OpenCV (about half the time of numpy's where= copies).
+        covered = cv2.compare(cv2.extractChannel(patch, 3), 128, cv2.CMP_LT)
+        value = np.float32(1.0) / np.float32(self._planes[oid - self.first_id][2])
+        depth = np.full((h, w), value, dtype=np.float32)
+        cv2.copyTo(depth, covered, self._depth[y0 : y0 + h, x0 : x0 + w])
+        cv2.copyTo(self._zero_ids[:h, :w], covered, self.ids[y0 : y0 + h, x0 : x0 + w])
 
     def polylines(self, segments_uv: FloatArray, color: Color, width: int = 1) -> None:
         """Colour-only line segments, e.g. floor markings: (L, 2, 2) pixels."""

@@ -69,6 +69,11 @@ class WallPanels:
         """(4 P + 16 P, 3) every corner, then every strip corner, for one projection."""
         return np.concatenate([self.corners.reshape(-1, 3), self.strips.reshape(-1, 3)])
 
+    @cached_property
+    def lists(self) -> tuple[list[bool], list[int], list[list[bool]]]:
+        """``glass``, ``wall`` and ``strip_on`` as lists (read item by item every frame)."""
+        return self.glass.tolist(), self.wall.tolist(), self.strip_on.tolist()
+
 
 def _strip(a: FloatArray, b: FloatArray, lo: FloatArray, hi: FloatArray) -> list[FloatArray]:
     """A strip from a to b, between the offsets lo and hi across it."""
@@ -156,6 +161,13 @@ class WallFrame:
         # Every point in fixed-point pixels (valid where in front of the near plane).
         self.front_arr = pc[:, 2] >= view.near
         self.front = self.front_arr.tolist()
+        # Per panel: its corners and every strip point in front of the near plane.
+        self.all_front = bool(self.front_arr.all())
+        if not self.all_front:
+            self.panel_front = (
+                self.front_arr[: 4 * n_p].reshape(n_p, 4).all(axis=1)
+                & self.front_arr[4 * n_p :].reshape(n_p, -1).all(axis=1)
+            ).tolist()
         zs = np.maximum(pc[:, 2], view.near)
         uv = pc[:, :2] / zs[:, None] * np.array([cam.fx, cam.fy]) + np.array([cam.cx, cam.cy])
         self.fix = np.round(np.clip(uv, -1e5, 1e5) * SCALE).astype(np.int32)
@@ -187,9 +199,7 @@ class WallFrame:
             zip(dist.tolist(), idx.tolist(), [tuple(b) for b in box.tolist()], strict=True)
         )
         self.box: dict[int, Box] = {i: b for _, i, b in self.items}  # type: ignore[misc]
-        self.glass = P.glass.tolist()
-        self.wall = P.wall.tolist()
-        self.strip_on = P.strip_on.tolist()
+        self.glass, self.wall, self.strip_on = P.lists
         self.n_panels = n_p
         # One id per wall: its panels share the wall's plane.
         self.wall_plane: dict[int, tuple[float, float, float] | None] = {}
@@ -289,13 +299,20 @@ class WallFrame:
         else:
             for q, color in quads:
                 self._fill(canvas, q, color, oid, alpha)
+        front = self.all_front or all(self.panel_front[p] for p in panels)
         for polys, color in strips:
-            self._fill_many(canvas, polys, color)
+            self._fill_many(canvas, polys, color, front)
 
-    def _fill_many(self, canvas: Canvas, polys: list[list[int]], color: Color) -> None:
+    def _fill_many(
+        self, canvas: Canvas, polys: list[list[int]], color: Color, front: bool = False
+    ) -> None:
         """Colour-only fill of polygons that do not overlap: those in front of the near
-        plane in one anti-aliased fill, the others clipped one by one."""
+        plane in one anti-aliased fill, the others clipped one by one (``front``: the
+        caller knows every point is in front)."""
         idx = np.array(polys)
+        if front:
+            cv2.fillPoly(canvas.rgb, list(self.fix[idx]), color, cv2.LINE_AA, SHIFT)
+            return
         ok = self.front_arr[idx].all(axis=1)
         if ok.all():
             cv2.fillPoly(canvas.rgb, list(self.fix[idx]), color, cv2.LINE_AA, SHIFT)
