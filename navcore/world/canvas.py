@@ -44,14 +44,19 @@ class Canvas:
         yn: FloatArray,
         ids: np.ndarray | None = None,
         first_id: int = 1,
+        frame: tuple[np.ndarray, np.ndarray] | None = None,
     ) -> None:
         """background: (H, W, 3) uint8 RGB; floor_depth: (H, W) float32 depth of the floor
         (inf where there is none); xn: (W,), yn: (H,) normalised pixel coordinates; ids:
         (H, W) uint16 buffer to reuse for the id image; first_id: this frame's first object
         id. With ``first_id`` 1 the buffer is cleared; above 1 it is kept as it is, on the
         promise that it holds only ids below ``first_id`` (earlier frames', which no object
-        of this frame has), so it need not be cleared every frame."""
-        self.rgb = background.copy()
+        of this frame has), so it need not be cleared every frame. frame: the RGB and depth
+        images to paint into, already holding ``background`` and ``floor_depth`` (copies of
+        them otherwise)."""
+        if frame is None:
+            frame = (background.copy(), floor_depth.copy())
+        self.rgb = frame[0]
         if ids is None:
             ids = np.zeros(background.shape[:2], dtype=np.uint16)
         elif first_id <= 1:
@@ -61,7 +66,7 @@ class Canvas:
         self.h, self.w = background.shape[:2]
         # The depth image itself (returned by ``depth``); billboards painted in patches
         # write theirs here at once, planes get theirs in ``depth``.
-        self._depth = floor_depth.copy()
+        self._depth = frame[1]
         self._xn, self._yn = xn, yn
         self._planes: list[tuple[float, float, float]] = []
         self._boxes: list[list[int]] = []

@@ -14,6 +14,7 @@ their distance.
 from __future__ import annotations
 
 import math
+import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -80,6 +81,33 @@ class CameraOptions:
         )
 
 
+class FramePool:
+    """The RGB and depth images handed out by the renderer, reused for a later frame once
+    nothing else refers to them (a fresh pair costs page faults on every frame): a frame a
+    caller keeps, or any view of it, is never painted over."""
+
+    def __init__(self, size: int = 3) -> None:
+        self.size = size
+        self._pairs: list[tuple[np.ndarray, np.ndarray]] = []
+        # What getrefcount says of an array that only a tuple holds (it counts its own
+        # argument on some interpreters and not on others).
+        probe = (np.empty(0),)
+        self._free = sys.getrefcount(probe[0])
+
+    def take(self, rgb: np.ndarray, depth: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """A pair of images holding copies of ``rgb`` and ``depth``."""
+        for pair in self._pairs:
+            # Referenced only by the pool's tuple: free.
+            if sys.getrefcount(pair[0]) <= self._free and sys.getrefcount(pair[1]) <= self._free:
+                np.copyto(pair[0], rgb)
+                np.copyto(pair[1], depth)
+                return pair[0], pair[1]
+        fresh = (rgb.copy(), depth.copy())
+        if len(self._pairs) < self.size:
+            self._pairs.append(fresh)
+        return fresh[0], fresh[1]
+
+
 class Renderer:
     """Renders one scenario's scene from the robot's camera."""
 
@@ -106,6 +134,7 @@ class Renderer:
         self.tiles = self._tiles()
         self._ids = np.zeros((h, w), dtype=np.uint16)
         self._next_id = 1  # the id buffer holds only ids below this (see Canvas)
+        self._frames = FramePool()
 
     def _background(self) -> tuple[np.ndarray, np.ndarray]:
         """Floor inverse depth (H, W) float32 and the sky/floor background (H, W, 3)."""
@@ -192,9 +221,11 @@ class Renderer:
         # only when the ids run out (each frame's objects take ids after the last frame's).
         if self._next_id > 65535 - IDS_PER_FRAME:
             self._next_id = 1
+        frame = self._frames.take(self.background, self.floor_depth)
         canvas = Canvas(
-            self.background, self.floor_depth, self.xn, self.yn, self._ids, self._next_id
+            self.background, self.floor_depth, self.xn, self.yn, self._ids, self._next_id, frame
         )
+        del frame  # the canvas's references only, so that the pool sees who else holds it
         self._next_id = 65536  # until this frame is done: a frame that fails clears the buffer
         self._draw_tiles(canvas, view)
         walls = WallFrame(self.panels, self.panel_centres, view, self.options)
