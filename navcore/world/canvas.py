@@ -27,6 +27,10 @@ Color = tuple[int, int, int]
 Point = Sequence[float] | FloatArray
 
 
+_COVERED_LO, _COVERED_HI = (0, 0, 0, 0), (255, 255, 255, 127)
+"""RGBA bounds of a patch's pixels that a billboard covers (alpha below 128)"""
+
+
 @functools.cache
 def _zeros_u16(h: int, w: int) -> np.ndarray:
     """A read-only (h, w) uint16 zero image, shared by every canvas of that size."""
@@ -45,6 +49,7 @@ class Canvas:
         ids: np.ndarray | None = None,
         first_id: int = 1,
         frame: tuple[np.ndarray, np.ndarray] | None = None,
+        scratch: np.ndarray | None = None,
     ) -> None:
         """background: (H, W, 3) uint8 RGB; floor_depth: (H, W) float32 depth of the floor
         (inf where there is none); xn: (W,), yn: (H,) normalised pixel coordinates; ids:
@@ -53,7 +58,7 @@ class Canvas:
         promise that it holds only ids below ``first_id`` (earlier frames', which no object
         of this frame has), so it need not be cleared every frame. frame: the RGB and depth
         images to paint into, already holding ``background`` and ``floor_depth`` (copies of
-        them otherwise)."""
+        them otherwise). scratch: an (H, W) float32 buffer this canvas may write over."""
         if frame is None:
             frame = (background.copy(), floor_depth.copy())
         self.rgb = frame[0]
@@ -71,6 +76,9 @@ class Canvas:
         self._planes: list[tuple[float, float, float]] = []
         self._boxes: list[list[int]] = []
         self._zero_ids = _zeros_u16(self.h, self.w)  # source of the ids' masked copies
+        if scratch is None:
+            scratch = np.empty((self.h, self.w), dtype=np.float32)
+        self._scratch = scratch
 
     # -- ids -------------------------------------------------------------------------------
     def new_id(self, plane: tuple[float, float, float]) -> int:
@@ -252,9 +260,9 @@ class Canvas:
         h, w = patch.shape[:2]
         cv2.cvtColor(patch, cv2.COLOR_RGBA2RGB, dst=self.rgb[y0 : y0 + h, x0 : x0 + w])
         # Masked copies in OpenCV (about half the time of numpy's where= copies).
-        covered = cv2.compare(cv2.extractChannel(patch, 3), 128, cv2.CMP_LT)
-        value = np.float32(1.0) / np.float32(self._planes[oid - self.first_id][2])
-        depth = np.full((h, w), value, dtype=np.float32)
+        covered = cv2.inRange(patch, _COVERED_LO, _COVERED_HI)  # alpha < 128
+        depth = self._scratch[:h, :w]
+        depth.fill(np.float32(1.0) / np.float32(self._planes[oid - self.first_id][2]))
         cv2.copyTo(depth, covered, self._depth[y0 : y0 + h, x0 : x0 + w])
         cv2.copyTo(self._zero_ids[:h, :w], covered, self.ids[y0 : y0 + h, x0 : x0 + w])
 

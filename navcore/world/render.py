@@ -135,6 +135,7 @@ class Renderer:
         self._ids = np.zeros((h, w), dtype=np.uint16)
         self._next_id = 1  # the id buffer holds only ids below this (see Canvas)
         self._frames = FramePool()
+        self._scratch = np.empty((h, w), dtype=np.float32)
 
     def _background(self) -> tuple[np.ndarray, np.ndarray]:
         """Floor inverse depth (H, W) float32 and the sky/floor background (H, W, 3)."""
@@ -223,7 +224,14 @@ class Renderer:
             self._next_id = 1
         frame = self._frames.take(self.background, self.floor_depth)
         canvas = Canvas(
-            self.background, self.floor_depth, self.xn, self.yn, self._ids, self._next_id, frame
+            self.background,
+            self.floor_depth,
+            self.xn,
+            self.yn,
+            self._ids,
+            self._next_id,
+            frame,
+            self._scratch,
         )
         del frame  # the canvas's references only, so that the pool sees who else holds it
         self._next_id = 65536  # until this frame is done: a frame that fails clears the buffer
