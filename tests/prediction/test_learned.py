@@ -238,7 +238,7 @@ def test_the_numpy_back_end_never_imports_torch() -> None:
         "import sys, numpy as np\n"
         "from navcore.prediction import PREDICTORS\n"
         "from navcore.types import HumanState\n"
-        "p = PREDICTORS.build('learned')\n"
+        "p = PREDICTORS.build({'plugin': 'learned', 'backend': 'numpy'})\n"
         "h = HumanState(id=1, position=np.zeros(2), velocity=np.array([0.5, 0.0]),"
         " stamp=0.0, dynamic=True)\n"
         "assert p.predict([h]).samples.shape == (1, 20, 6, 2)\n"
