@@ -172,11 +172,12 @@ def body_points(
     swing = np.where(walking, np.sin(pose[:, 7]), 0.0)
     local = _LOCAL_TABLE[act] + swing[:, None, None] * _LOCAL_SWING[act]
     c, s = np.cos(pose[:, 3]), np.sin(pose[:, 3])
-    # Per person: rotate about z by the heading, scale heights, move to the position.
-    R = np.zeros((n, 3, 3))
-    R[:, 0, 0], R[:, 0, 1], R[:, 1, 0], R[:, 1, 1], R[:, 2, 2] = c, -s, s, c, pose[:, 4]
+    # Per person: rotate about z by the heading, scale heights, move to the position (the
+    # rotation built transposed: a contiguous right operand multiplies faster).
+    R_T = np.zeros((n, 3, 3))
+    R_T[:, 0, 0], R_T[:, 1, 0], R_T[:, 0, 1], R_T[:, 1, 1], R_T[:, 2, 2] = c, -s, s, c, pose[:, 4]
     middle = pose[:, :3] + np.array([0.0, 0.0, 0.9])
-    return local @ R.transpose(0, 2, 1) + pose[:, None, :3], middle
+    return local @ R_T + pose[:, None, :3], middle
 
 
 # A limb's outline: corners about its far end then its near end, each as (along, across)
