@@ -30,6 +30,10 @@ PROP_COLORS: dict[str, Color] = {
 }  # fmt: skip
 
 
+_VENDING_PANELS = 4
+"""the vending machine's front: display, coin panel, slot, top band; then the cans"""
+
+
 def _dark(c: Color, k: float = 0.7) -> Color:
     return (int(c[0] * k), int(c[1] * k), int(c[2] * k))
 
@@ -104,6 +108,13 @@ class PropFigure:
         if prop.kind == "vending-machine":
             self.decor, decor_colors = self._vending_decor()
             self.decor_colors = np.array(decor_colors, dtype=np.float64)
+            # The panels one by one (the display before the cans on it), then the cans of
+            # each colour in one fill (cans do not overlap each other).
+            panels = [[k] for k in range(_VENDING_PANELS)]
+            by_color: dict[Color, list[int]] = {}
+            for k in range(_VENDING_PANELS, len(decor_colors)):
+                by_color.setdefault(decor_colors[k], []).append(k)
+            self.decor_fills = [np.array(g) for g in panels + list(by_color.values())]
         elif prop.kind == "ladder":
             self._init_ladder()
         elif prop.kind == "tripod":
@@ -259,9 +270,13 @@ class PropFigure:
         dist = float(np.linalg.norm(view.origin - self.anchor))
         f = 1.0 - math.exp(-dist / view.fog) if view.fog > 0 else 0.0
         colors = np.clip(self.decor_colors * (1.0 - f) + FOG * f, 0, 255).astype(int).tolist()
-        rgb, poly, aa = canvas.rgb, cv2.fillConvexPoly, cv2.LINE_AA
-        for q, (r, g, b) in zip(fix, colors, strict=True):
-            poly(rgb, q, (r, g, b), aa, SHIFT)
+        rgb, aa = canvas.rgb, cv2.LINE_AA
+        for group in self.decor_fills:
+            r, g, b = colors[group[0]]
+            if len(group) == 1:
+                cv2.fillConvexPoly(rgb, fix[group[0]], (r, g, b), aa, SHIFT)
+            else:
+                cv2.fillPoly(rgb, list(fix[group]), (r, g, b), aa, SHIFT)
 
     def _init_ladder(self) -> None:
         sx, sy, sz = self.prop.size
