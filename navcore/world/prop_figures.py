@@ -30,6 +30,7 @@ PROP_COLORS: dict[str, Color] = {
 }  # fmt: skip
 
 
+_TRIPOD_WIDTHS = np.array([0.03, 0.03, 0.03, 0.035])  # legs, mast [m]
 _VENDING_PANELS = 4
 """the vending machine's front: display, coin panel, slot, top band; then the cans"""
 
@@ -326,20 +327,37 @@ class PropFigure:
         self.mast = self.local(0, 0, head)
         self.body = BoxFaces.of(self.box_faces(np.array([-0.02, 0.0, head]), (0.13, 0.16, 0.11)))
         self.lens = (self.local(0.045, 0, head + 0.055), self.local(0.13, 0, head + 0.055))
+        self.tripod_points = np.array([self.anchor, *self.lens])
+        self.feet_xy = [(float(f[0]), float(f[1])) for f in self.feet]
+        self.tripod_rods = np.array([[self.apex, f] for f in self.feet] + [[self.apex, self.mast]])
 
     def _tripod(self, canvas: Canvas, view: View) -> None:
-        oid = canvas.billboard_id(max(float(view.to_cam(self.anchor)[2]), view.near))
-        feet = sorted(self.feet, key=lambda f: -float(np.linalg.norm(view.origin - f)))
-        rods = np.array([[self.apex, f] for f in feet] + [[self.apex, self.mast]])
-        widths = np.array([0.03, 0.03, 0.03, 0.035])
-        draw_rods(canvas, view, rods, widths, [(40, 40, 44)] * 3 + [(60, 60, 64)], oid)
+        # The anchor and the lens's ends projected together.
+        pc = view.to_cam(self.tripod_points)
+        oid = canvas.billboard_id(max(float(pc[0, 2]), view.near))
+        ox, oy, _ = view.origin.tolist()
+        order = sorted(range(3), key=lambda k: -math.hypot(ox - self.feet_xy[k][0],
+                                                           oy - self.feet_xy[k][1]))  # fmt: skip
+        rods = self.tripod_rods[[*order, 3]]
+        draw_rods(canvas, view, rods, _TRIPOD_WIDTHS, [(40, 40, 44)] * 3 + [(60, 60, 64)], oid)
         self.draw_box(canvas, view, self.body, (35, 35, 38))
         # The lens points along the prop's front (at whoever is being photographed).
+        (_, za), (_, zb) = pc[1:, 1:].tolist()
         lens_a, lens_b = self.lens
-        draw_rod(canvas, view, lens_a, lens_b, 0.08, (20, 20, 22), oid)
-        seg = _segment(view, lens_b, lens_b)
-        if seg is not None and float(np.dot(self.fwd, view.origin - lens_b)) > 0:
-            canvas.circle(seg[0], 0.03 * view.cam.fx / seg[2], (70, 90, 130), None)
+        if min(za, zb) < view.near:  # clipped at the near plane
+            draw_rod(canvas, view, lens_a, lens_b, 0.08, (20, 20, 22), oid)
+            seg = _segment(view, lens_b, lens_b)
+            if seg is None:
+                return
+            uv_b, z_b = seg[0], seg[2]
+        else:
+            uv = view.uv(pc[1:])
+            canvas.line(uv[0], uv[1], 0.08 * view.cam.fx / ((za + zb) / 2), (20, 20, 22), oid)
+            uv_b, z_b = uv[1], zb
+        fx, fy, _ = self.fwd.tolist()
+        lx, ly, _ = lens_b.tolist()
+        if fx * (ox - lx) + fy * (oy - ly) > 0:
+            canvas.circle(uv_b, 0.03 * view.cam.fx / z_b, (70, 90, 130), None)
 
     def _plant(self, canvas: Canvas, view: View) -> None:
         """A pot with a round bush of leaves on it."""
