@@ -27,10 +27,6 @@ Color = tuple[int, int, int]
 Point = Sequence[float] | FloatArray
 
 
-_COVERED_LO, _COVERED_HI = (0, 0, 0, 0), (255, 255, 255, 127)
-"""RGBA bounds of a patch's pixels that a billboard covers (alpha below 128)"""
-
-
 @functools.cache
 def _zeros_u16(h: int, w: int) -> np.ndarray:
     """A read-only (h, w) uint16 zero image, shared by every canvas of that size."""
@@ -260,7 +256,7 @@ class Canvas:
         h, w = patch.shape[:2]
         cv2.cvtColor(patch, cv2.COLOR_RGBA2RGB, dst=self.rgb[y0 : y0 + h, x0 : x0 + w])
         # Masked copies in OpenCV (about half the time of numpy's where= copies).
-        covered = cv2.inRange(patch, _COVERED_LO, _COVERED_HI)  # alpha < 128
+        covered = cv2.compare(cv2.extractChannel(patch, 3), 128, cv2.CMP_LT)
         depth = self._scratch[:h, :w]
         depth.fill(np.float32(1.0) / np.float32(self._planes[oid - self.first_id][2]))
         cv2.copyTo(depth, covered, self._depth[y0 : y0 + h, x0 : x0 + w])
