@@ -13,7 +13,6 @@ per column).
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Sequence
 
 import cv2
@@ -27,14 +26,6 @@ Color = tuple[int, int, int]
 Point = Sequence[float] | FloatArray
 
 
-@functools.cache
-def _zeros_u16(h: int, w: int) -> np.ndarray:
-    """A read-only (h, w) uint16 zero image, shared by every canvas of that size."""
-    z = np.zeros((h, w), dtype=np.uint16)
-    z.flags.writeable = False
-    return z
-
-
 class Canvas:
     def __init__(
         self,
@@ -45,7 +36,6 @@ class Canvas:
         ids: np.ndarray | None = None,
         first_id: int = 1,
         frame: tuple[np.ndarray, np.ndarray] | None = None,
-        scratch: np.ndarray | None = None,
     ) -> None:
         """background: (H, W, 3) uint8 RGB; floor_depth: (H, W) float32 depth of the floor
         (inf where there is none); xn: (W,), yn: (H,) normalised pixel coordinates; ids:
@@ -54,7 +44,7 @@ class Canvas:
         promise that it holds only ids below ``first_id`` (earlier frames', which no object
         of this frame has), so it need not be cleared every frame. frame: the RGB and depth
         images to paint into, already holding ``background`` and ``floor_depth`` (copies of
-        them otherwise). scratch: an (H, W) float32 buffer this canvas may write over."""
+        them otherwise)."""
         if frame is None:
             frame = (background.copy(), floor_depth.copy())
         self.rgb = frame[0]
@@ -71,10 +61,6 @@ class Canvas:
         self._xn, self._yn = xn, yn
         self._planes: list[tuple[float, float, float]] = []
         self._boxes: list[list[int]] = []
-        self._zero_ids = _zeros_u16(self.h, self.w)  # source of the ids' masked copies
-        if scratch is None:
-            scratch = np.empty((self.h, self.w), dtype=np.float32)
-        self._scratch = scratch
 
     # -- ids -------------------------------------------------------------------------------
     def new_id(self, plane: tuple[float, float, float]) -> int:
@@ -255,12 +241,10 @@ class Canvas:
         an object painted over it later sets its own id)."""
         h, w = patch.shape[:2]
         cv2.cvtColor(patch, cv2.COLOR_RGBA2RGB, dst=self.rgb[y0 : y0 + h, x0 : x0 + w])
-        # Masked copies in OpenCV (about half the time of numpy's where= copies).
-        covered = cv2.compare(cv2.extractChannel(patch, 3), 128, cv2.CMP_LT)
-        depth = self._scratch[:h, :w]
-        depth.fill(np.float32(1.0) / np.float32(self._planes[oid - self.first_id][2]))
-        cv2.copyTo(depth, covered, self._depth[y0 : y0 + h, x0 : x0 + w])
-        cv2.copyTo(self._zero_ids[:h, :w], covered, self.ids[y0 : y0 + h, x0 : x0 + w])
+        covered = cv2.extractChannel(patch, 3) < 128
+        depth = np.float32(1.0) / np.float32(self._planes[oid - self.first_id][2])
+        np.copyto(self._depth[y0 : y0 + h, x0 : x0 + w], depth, where=covered)
+        np.copyto(self.ids[y0 : y0 + h, x0 : x0 + w], 0, where=covered)
 
     def polylines(self, segments_uv: FloatArray, color: Color, width: int = 1) -> None:
         """Colour-only line segments, e.g. floor markings: (L, 2, 2) pixels."""

@@ -135,7 +135,6 @@ class Renderer:
         self._ids = np.zeros((h, w), dtype=np.uint16)
         self._next_id = 1  # the id buffer holds only ids below this (see Canvas)
         self._frames = FramePool()
-        self._scratch = np.empty((h, w), dtype=np.float32)
 
     def _background(self) -> tuple[np.ndarray, np.ndarray]:
         """Floor inverse depth (H, W) float32 and the sky/floor background (H, W, 3)."""
@@ -231,7 +230,6 @@ class Renderer:
             self._ids,
             self._next_id,
             frame,
-            self._scratch,
         )
         del frame  # the canvas's references only, so that the pool sees who else holds it
         self._next_id = 65536  # until this frame is done: a frame that fails clears the buffer
