@@ -71,8 +71,7 @@ def create_app(
             raise
         if settings.operator_token is None:
             log.warning("no ETIQUETTE_OPERATOR_TOKEN: loopback clients may write")
-        if settings.GC_FREEZE:
-            freeze_heap()
+        app.state.gc_frozen = freeze_heap() if settings.GC_FREEZE else 0
         try:
             yield
         finally:

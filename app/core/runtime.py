@@ -21,7 +21,8 @@ log = logging.getLogger(__name__)
 
 def freeze_heap() -> int:
     """Collect, then exclude every object alive now from future collections; returns
-    how many objects are frozen."""
+    how many objects are frozen (keep it: ``gc.get_freeze_count()`` walks the whole frozen
+    list, about 15 ms for the API process's on the reference machine)."""
     gc.collect()
     gc.freeze()
     count = gc.get_freeze_count()

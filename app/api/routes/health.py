@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import asyncio
-import gc
 import os
 import time
 from typing import Annotated, Any
@@ -75,6 +74,7 @@ async def database_ping(request: Request) -> DatabasePing:
 
 @router.get("", response_model=HealthPublic)
 async def read_health(
+    request: Request,
     ping: Annotated[DatabasePing, Depends(database_ping)],
     service: ServiceDep,
     writer: WriterDep,
@@ -99,5 +99,6 @@ async def read_health(
         },
         writer=wstats.__dict__,
         subscribers=hub.subscribers,
-        process={"pid": os.getpid(), "gc_frozen": gc.get_freeze_count()},
+        # counted once at the freeze: gc.get_freeze_count() walks the whole frozen list
+        process={"pid": os.getpid(), "gc_frozen": getattr(request.app.state, "gc_frozen", 0)},
     )
