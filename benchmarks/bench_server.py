@@ -14,8 +14,11 @@ and REST latency percentiles. Targets: late ticks < 5 % with 20 clients; REST p9
 at 100 requests/s.
 
     python -m benchmarks.bench_server [--seconds 20] [--clients 20] [--rate 100]
-                                      [--server-cpu 1] [--client-cpu 0]
+                                      [--server-cpu N] [--client-cpu 0]
                                       [--mode both|process|thread]
+
+The load generator is pinned to CPU 0; the server may use every core (``--server-cpu 1``
+pins both its processes to one core: a stress case where they take turns on it).
 
 The server runs the nav loop in a child process by default; ``--mode both`` (the default)
 also measures it with the loop in the API's process, as the reference, and prints the
@@ -428,8 +431,9 @@ def main() -> int:
     parser.add_argument(
         "--server-cpu",
         type=int,
-        default=1 if cpus > 1 else None,
-        help="pin the server (both its processes) to this CPU (taskset); -1 = not pinned",
+        default=None,
+        help="pin the server (both its processes) to this CPU (taskset), e.g. 1 for the "
+        "one-core stress case; default (or -1): not pinned, as the server is deployed",
     )
     parser.add_argument(
         "--client-cpu",
