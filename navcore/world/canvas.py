@@ -146,17 +146,7 @@ class Canvas:
     def blend_fixed(self, pts: np.ndarray, color: Color, alpha: float, oid: int) -> None:
         """``blend`` of a polygon given in fixed-point pixels (K, 2) int32 (the caller grew
         the object's box)."""
-        x0, y0 = max(int(pts[:, 0].min()) >> SHIFT, 0), max(int(pts[:, 1].min()) >> SHIFT, 0)
-        x1 = min((int(pts[:, 0].max()) >> SHIFT) + 2, self.w)
-        y1 = min((int(pts[:, 1].max()) >> SHIFT) + 2, self.h)
-        if x1 <= x0 or y1 <= y0:
-            return
-        sub = self.rgb[y0:y1, x0:x1]
-        layer = sub.copy()
-        corner = np.array([x0 << SHIFT, y0 << SHIFT], dtype=np.int32)
-        cv2.fillConvexPoly(layer, pts - corner, color, cv2.LINE_AA, SHIFT)
-        cv2.addWeighted(layer, alpha, sub, 1.0 - alpha, 0.0, dst=sub)
-        cv2.fillConvexPoly(self.ids, pts, oid, cv2.LINE_8, SHIFT)
+        self.blend_many([pts], [color], alpha, oid)
 
     def blend_many(
         self, polys: list[np.ndarray], colors: list[Color], alpha: float, oid: int
@@ -164,7 +154,7 @@ class Canvas:
         """``blend_fixed`` of several convex polygons that do not overlap (fixed-point
         pixels, each (K, 2) int32, the caller grew the object's box) in one blend over their
         common box."""
-        allp = np.concatenate(polys)
+        allp = polys[0] if len(polys) == 1 else np.concatenate(polys)
         x0, y0 = max(int(allp[:, 0].min()) >> SHIFT, 0), max(int(allp[:, 1].min()) >> SHIFT, 0)
         x1 = min((int(allp[:, 0].max()) >> SHIFT) + 2, self.w)
         y1 = min((int(allp[:, 1].max()) >> SHIFT) + 2, self.h)
