@@ -13,7 +13,7 @@ shutdown. ``etiquette serve`` runs the app under uvicorn.
 from __future__ import annotations
 
 import logging
-from collections.abc import AsyncIterator, Callable
+from collections.abc import AsyncIterator, Callable, Hashable
 from contextlib import asynccontextmanager
 from pathlib import Path
 
@@ -55,20 +55,19 @@ def create_app(
         hub = StreamHub(settings.STREAM_QUEUE)
         app.state.engine, app.state.hub = engine, hub
         app.state.images = ImageStore(settings.DATA_DIR / "images")
-        app.state.commits = CommitCounter(engine)
-        app.state.read_cache = ReadCache(
-            lambda: (app.state.commits.value, getattr(app.state.service, "db_commits", 0)),
-            ttl=settings.READ_CACHE_TTL,
-        )
+        commits = CommitCounter(engine)  # before the writer's first commit
         in_process = factory is not None or not settings.NAV_PROCESS
         try:
             if in_process:
                 stop = await _start_in_process(app, settings, engine, hub, factory)
+                generation = _own_commits(commits)  # the writer commits here too
             else:
                 stop = await _start_nav_process(app, settings, engine, hub)
+                generation = _with_child_commits(commits, app.state.service)
         except BaseException:
             engine.dispose()
             raise
+        app.state.read_cache = ReadCache(generation, ttl=settings.READ_CACHE_TTL)
         if settings.operator_token is None:
             log.warning("no ETIQUETTE_OPERATOR_TOKEN: loopback clients may write")
         app.state.gc_frozen = freeze_heap() if settings.GC_FREEZE else 0
@@ -96,6 +95,16 @@ def create_app(
     if web_dir is not None and (web_dir / "index.html").is_file():
         app.mount("/", StaticFiles(directory=web_dir, html=True), name="web")
     return app
+
+
+def _own_commits(commits: CommitCounter) -> Callable[[], Hashable]:
+    """The read cache's generation when the writer shares this process's engine."""
+    return lambda: commits.value
+
+
+def _with_child_commits(commits: CommitCounter, nav: NavProcess) -> Callable[[], Hashable]:
+    """The read cache's generation with the nav process's writer in its own process."""
+    return lambda: (commits.value, nav.db_commits)
 
 
 async def _start_in_process(
