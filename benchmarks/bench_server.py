@@ -43,6 +43,8 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
 from dataclasses import dataclass, field
 
 import httpx
@@ -209,12 +211,17 @@ class Bench:
                     counts[2 * k + 1] += seq - last - 1
                 last = seq
 
-    async def rest_load(self, stop: asyncio.Event, rate: float, phase: Phase) -> None:
-        """Open-loop GETs at ``rate`` over a pool of keep-alive connections (a minimal
-        HTTP/1.1 client, so that the load generator itself stays light)."""
+    def rest_urls(self) -> list[str]:
+        """The polled reads: state, health, the trial list, scenarios, the first trial."""
         urls = ["/api/state", "/api/health", "/api/trials?limit=20", "/api/scenarios"]
         if self.trial_id is not None:
             urls.append(f"/api/trials/{self.trial_id}")
+        return urls
+
+    async def rest_load(self, stop: asyncio.Event, rate: float, phase: Phase) -> None:
+        """Open-loop GETs at ``rate`` over a pool of keep-alive connections (a minimal
+        HTTP/1.1 client, so that the load generator itself stays light)."""
+        urls = self.rest_urls()
         pool: asyncio.Queue[tuple[asyncio.StreamReader, asyncio.StreamWriter]] = asyncio.Queue()
         conns = []
         for _ in range(CONNECTIONS):
@@ -313,10 +320,15 @@ class Bench:
         return phase
 
 
-async def run(args: argparse.Namespace, mode: str) -> list[Phase]:
+@asynccontextmanager
+async def navigating_server(
+    args: argparse.Namespace, mode: str, extra: dict[str, str] | None = None
+) -> AsyncIterator[Bench]:
+    """``etiquette serve`` on a fresh data dir, up, with a trial (then goals) keeping the
+    stack busy; this process pinned to ``--client-cpu``. Stopped on exit."""
     port = free_port()
     with tempfile.TemporaryDirectory(prefix="etiquette-bench-") as data:
-        proc = start_server(port, data, args.server_cpu, mode)
+        proc = start_server(port, data, args.server_cpu, mode, extra)
         try:
             if args.client_cpu is not None and args.client_cpu >= 0:
                 os.sched_setaffinity(0, {args.client_cpu})
@@ -325,23 +337,27 @@ async def run(args: argparse.Namespace, mode: str) -> list[Phase]:
             stop = asyncio.Event()
             driver = asyncio.create_task(bench.keep_navigating(stop))
             await asyncio.sleep(2.0)
-            phases = [
-                await bench.phase("baseline", args.seconds, 0, 0),
-                await bench.phase(f"{args.clients} ws clients", args.seconds, args.clients, 0),
-                await bench.phase(
-                    f"{args.clients} ws + {args.rate:.0f} req/s",
-                    args.seconds,
-                    args.clients,
-                    args.rate,
-                ),
-            ]
+            yield bench
             stop.set()
             await driver
             await bench.http.aclose()
-            return phases
         finally:
             proc.terminate()
             proc.wait(30)
+
+
+async def run(args: argparse.Namespace, mode: str) -> list[Phase]:
+    async with navigating_server(args, mode) as bench:
+        return [
+            await bench.phase("baseline", args.seconds, 0, 0),
+            await bench.phase(f"{args.clients} ws clients", args.seconds, args.clients, 0),
+            await bench.phase(
+                f"{args.clients} ws + {args.rate:.0f} req/s",
+                args.seconds,
+                args.clients,
+                args.rate,
+            ),
+        ]
 
 
 def process_cpu(pid: int) -> float:
@@ -353,40 +369,24 @@ def process_cpu(pid: int) -> float:
 
 async def api_cpu_run(args: argparse.Namespace, ttl: str) -> dict[str, float]:
     """CPU of the API process per request [ms], by URL, with the read cache's ttl."""
-    port = free_port()
-    with tempfile.TemporaryDirectory(prefix="etiquette-bench-") as data:
-        proc = start_server(
-            port, data, args.server_cpu, "process", {"ETIQUETTE_READ_CACHE_TTL": ttl}
-        )
-        try:
-            bench = Bench(port)
-            await bench.wait_up()
-            stop = asyncio.Event()
-            driver = asyncio.create_task(bench.keep_navigating(stop))
-            await asyncio.sleep(3.0)
-            urls = ["/api/state", "/api/health", "/api/trials?limit=20", "/api/scenarios"]
-            urls.append(f"/api/trials/{bench.trial_id}")
-            # what the process spends with no requests (receiving the child's ticks)
-            c0, t0 = process_cpu(proc.pid), time.perf_counter()
-            await asyncio.sleep(2.0)
-            idle = (process_cpu(proc.pid) - c0) / (time.perf_counter() - t0)
-            per_request: dict[str, float] = {}
-            for url in urls:
-                c0, t0 = process_cpu(proc.pid), time.perf_counter()
-                for _ in range(args.api_requests):
-                    (await bench.http.get(url)).raise_for_status()
-                    await asyncio.sleep(0.01)  # a poller's pace, so the cache sees commits
-                used = process_cpu(proc.pid) - c0 - idle * (time.perf_counter() - t0)
-                per_request[url.split("?")[0].replace(str(bench.trial_id), "{id}")] = (
-                    1e3 * used / args.api_requests
-                )
-            stop.set()
-            await driver
-            await bench.http.aclose()
-            return per_request
-        finally:
-            proc.terminate()
-            proc.wait(30)
+    async with navigating_server(args, "process", {"ETIQUETTE_READ_CACHE_TTL": ttl}) as bench:
+        assert bench.pid is not None
+        pid = bench.pid
+        await asyncio.sleep(1.0)
+        # what the process spends with no requests (receiving the child's ticks)
+        c0, t0 = process_cpu(pid), time.perf_counter()
+        await asyncio.sleep(2.0)
+        idle = (process_cpu(pid) - c0) / (time.perf_counter() - t0)
+        per_request: dict[str, float] = {}
+        for url in bench.rest_urls():
+            c0, t0 = process_cpu(pid), time.perf_counter()
+            for _ in range(args.api_requests):
+                (await bench.http.get(url)).raise_for_status()
+                await asyncio.sleep(0.01)  # a poller's pace, so the cache sees commits
+            used = process_cpu(pid) - c0 - idle * (time.perf_counter() - t0)
+            name = url.split("?")[0].replace(str(bench.trial_id), "{id}")
+            per_request[name] = 1e3 * used / args.api_requests
+        return per_request
 
 
 def api_cpu(args: argparse.Namespace) -> int:
