@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from functools import lru_cache
 from typing import TYPE_CHECKING
 
 import cv2
@@ -152,22 +153,24 @@ def _dark(c: Color, k: float = 0.7) -> Color:
     return (int(c[0] * k), int(c[1] * k), int(c[2] * k))
 
 
-def body_points(
-    people: Sequence[TruePerson], phases: Sequence[float]
-) -> tuple[FloatArray, FloatArray]:
-    """(N, P, 3) map-frame points of everyone's figure: joints, torso outline, head
-    features (in the order of ``_NAMES``, ``_TORSO``, ``_HEAD``); and (N, 3) the middle of
-    each person (0.9 m above their feet) that orders them in the painter's list."""
-    n = len(people)
-    act = [_ACT_INDEX.get(p.activity, 0) for p in people]
-    # One row per person: x, y, elevation, heading, height scale, vx, vy, gait phase.
-    pose = np.array(
+def pose_rows(people: Sequence[TruePerson], phases: Sequence[float]) -> FloatArray:
+    """(N, 8) one row per person: x, y, elevation, heading, height scale (height / 1.7),
+    vx, vy, gait phase."""
+    return np.array(
         [
-            (*p.position, p.elevation, p.heading, p.height / 1.7, *p.velocity, ph)
+            (*p.position.tolist(), p.elevation, p.heading, p.height / 1.7,
+             *p.velocity.tolist(), ph)
             for p, ph in zip(people, phases, strict=True)
         ],
         dtype=np.float64,
-    ).reshape(n, 8)
+    ).reshape(len(people), 8)  # fmt: skip
+
+
+def body_points(pose: FloatArray, act: Sequence[int]) -> FloatArray:
+    """(N, P, 3) map-frame points of everyone's figure: joints, torso outline, head
+    features (in the order of ``_NAMES``, ``_TORSO``, ``_HEAD``), from their ``pose_rows``
+    and their activities' indices in ``_ACTIVITIES``."""
+    n = len(pose)
     walking = pose[:, 5] * pose[:, 5] + pose[:, 6] * pose[:, 6] > 0.05 * 0.05
     swing = np.where(walking, np.sin(pose[:, 7]), 0.0)
     local = _LOCAL_TABLE[act] + swing[:, None, None] * _LOCAL_SWING[act]
@@ -176,8 +179,7 @@ def body_points(
     # rotation built transposed: a contiguous right operand multiplies faster).
     R_T = np.zeros((n, 3, 3))
     R_T[:, 0, 0], R_T[:, 1, 0], R_T[:, 0, 1], R_T[:, 1, 1], R_T[:, 2, 2] = c, -s, s, c, pose[:, 4]
-    middle = pose[:, :3] + np.array([0.0, 0.0, 0.9])
-    return local @ R_T + pose[:, None, :3], middle
+    return local @ R_T + pose[:, None, :3]
 
 
 # A limb's outline: corners about its far end then its near end, each as (along, across)
@@ -189,6 +191,24 @@ _OUTLINE_END = np.array([0, 1, 1, 1, 1, 1, 0, 0, 0, 0])
 _KEY_A = np.array([_J["hip_l"], _J["hip_r"], _J["sh_l"], _J["sh_r"]])
 _KEY_B = np.array([_J["foot_l"], _J["foot_r"], _J["ha_l"], _J["ha_r"]])
 _LIMB_W_ALL = np.append(_LIMB_W, 0.012)  # the limbs and the mouth [m]
+# The limbs' and the mouth's end points (the mouth's are moved along x from its centre).
+_SEG_A, _SEG_B = np.append(_LIMB_A, _MOUTH), np.append(_LIMB_B, _MOUTH)
+_PERP = np.array([-1.0, 1.0])[:, None, None, None]  # (x, y) -> (-y, x) of a reversed pair
+_ABOVE = np.array([0.0, 0.0, 0.9])  # the middle of a person above their feet [m]
+
+
+@lru_cache(maxsize=64)
+def _base_colors(people: tuple[tuple[int, Color | None], ...]) -> FloatArray:
+    """(N, 4, 3) shirt, trousers, skin and hair colours of people given as (id, shirt or
+    None); the same every frame, so kept."""
+    return np.array(
+        [
+            [shirt or SHIRTS[k % len(SHIRTS)], TROUSERS[k % len(TROUSERS)],
+             SKIN[(k * 7 + 1) % len(SKIN)], HAIR[(k * 3 + 2) % len(HAIR)]]
+            for k, shirt in people
+        ],
+        dtype=np.float64,
+    ).reshape(len(people), 4, 3)  # fmt: skip
 
 
 class Figures:
@@ -213,7 +233,8 @@ class Figures:
         # the person's middle, so one farther behind the camera or out of the field of view
         # cannot be seen.
         cam = view.cam
-        pm = view.to_cam(np.array([(*p.position, p.elevation + 0.9) for p in people]))
+        pose = pose_rows(people, phases)
+        pm = view.to_cam(pose[:, :3] + _ABOVE)
         self.distance = np.sqrt(np.einsum("ij,ij->i", pm, pm)).tolist()
         tan_h = cam.width / 2.0 / cam.fx
         maybe = (pm[:, 2] > view.near - 1.5) & (np.abs(pm[:, 0]) <= (pm[:, 2] + 1.5) * tan_h + 2.0)
@@ -221,63 +242,65 @@ class Figures:
         if not rows:
             return
         self._slot = {i: j for j, i in enumerate(rows)}
-        people = [people[i] for i in rows]
-        phases = [phases[i] for i in rows]
-        shirts = [shirts[i] for i in rows]
         n = len(rows)
-        points, _ = body_points(people, phases)
-        pc = view.to_cam(points.reshape(-1, 3))
-        # Pixel x and y kept apart: reductions over (N, P) are far cheaper than over (N, P, 2).
-        x, y, z = (pc[:, k].reshape(n, -1) for k in range(3))
+        if n < n_all:
+            people = [people[i] for i in rows]
+            shirts = [shirts[i] for i in rows]
+            pose = pose[rows]
+        self.activity = [p.activity for p in people]
+        points = body_points(pose, [_ACT_INDEX.get(a, 0) for a in self.activity])
+        # Camera-frame x, y, z each as one contiguous (N, P) block: reductions along the
+        # last axis are far cheaper than across interleaved coordinates.
+        pc = np.ascontiguousarray(
+            view.to_cam(points.reshape(-1, 3)).reshape(n, -1, 3).transpose(2, 0, 1)
+        )
+        z = pc[2]
         ok = z.min(axis=1) >= view.near
         zs = np.where(ok[:, None], z, 1.0)
-        u, v = cam.fx * x / zs + cam.cx, cam.fy * y / zs + cam.cy
-        chest = zs[:, _N : _N + _NT].mean(axis=1)
-        heights = np.array([p.height for p in people])
-        px = heights / 1.7 * cam.fx / chest  # pixels per metre at the chest
+        # (2, N, P) pixel u and v.
+        uv = (
+            pc[:2] * np.array([cam.fx, cam.fy])[:, None, None] / zs
+            + np.array([cam.cx, cam.cy])[:, None, None]
+        )
+        chest = zs[:, _N : _N + _NT].sum(axis=1) / _NT
+        px = pose[:, 4] * cam.fx / chest  # pixels per metre at the chest
         # The patch each figure is painted in: its outline plus a margin, inside the image.
         pad = 0.15 * px
-        ext = np.stack(
-            [u.min(axis=1) - pad, v.min(axis=1) - pad, u.max(axis=1) + pad, v.max(axis=1) + pad],
-            axis=1,
-        )
-        ext[:, :2] = np.floor(ext[:, :2])
-        ext[:, 2:] = np.ceil(ext[:, 2:]) + 2
-        box = np.clip(ext, 0, [cam.width, cam.height, cam.width, cam.height]).astype(int)
-        ok &= (box[:, 2] > box[:, 0]) & (box[:, 3] > box[:, 1])
-        for i, seen, b in zip(rows, ok.tolist(), box.tolist(), strict=True):
+        ext = np.concatenate([np.floor(uv.min(axis=2) - pad), np.ceil(uv.max(axis=2) + pad) + 2])
+        lim = np.array([cam.width, cam.height, cam.width, cam.height])[:, None]
+        box = np.minimum(np.maximum(ext, 0), lim).astype(int)  # (4, N)
+        ok &= (box[2] > box[0]) & (box[3] > box[1])
+        for i, seen, b in zip(rows, ok.tolist(), box.T.tolist(), strict=True):
             self.visible[i], self.box[i] = seen, b
-        self.activity = [p.activity for p in people]
         self.chest = chest.tolist()
         self.px = px.tolist()
         # Fixed-point pixels relative to each patch's corner.
-        fu, fv = (u - box[:, :1]) * SCALE, (v - box[:, 1:2]) * SCALE
-        # Limbs and the mouth (a short horizontal bar) as thick segments with rounded ends.
-        mouth_w = (0.02 * SCALE) * px[:, None]
-        au = np.concatenate([fu[:, _LIMB_A], fu[:, _MOUTH, None] - mouth_w], axis=1)
-        bu = np.concatenate([fu[:, _LIMB_B], fu[:, _MOUTH, None] + mouth_w], axis=1)
-        av = np.concatenate([fv[:, _LIMB_A], fv[:, _MOUTH, None]], axis=1)
-        bv = np.concatenate([fv[:, _LIMB_B], fv[:, _MOUTH, None]], axis=1)
-        du, dv = bu - au, bv - av
+        fuv = (uv - box[:2, :, None]) * SCALE
+        # Limbs and the mouth (a short horizontal bar) as thick segments with rounded ends:
+        # (2, N, L + 1) their ends' u and v.
+        mouth_w = (0.02 * SCALE) * px
+        a, b = fuv[:, :, _SEG_A], fuv[:, :, _SEG_B]
+        a[0, :, -1] -= mouth_w
+        b[0, :, -1] += mouth_w
+        d = b - a
         half = np.maximum(_LIMB_W_ALL * px[:, None], 1.0) * (SCALE / 2)
-        k = half / np.maximum(np.sqrt(du * du + dv * dv), 1e-9)
-        du, dv = (du * k)[..., None], (dv * k)[..., None]  # half a width along the limb
-        eu = np.stack([au, bu], axis=-1)[..., _OUTLINE_END]  # (N, L + 1, 10)
-        ev = np.stack([av, bv], axis=-1)[..., _OUTLINE_END]
-        ou = eu + du * _ALONG - dv * _ACROSS
-        ov = ev + dv * _ALONG + du * _ACROSS
-        self.limbs = np.round(np.stack([ou, ov], axis=-1)).astype(np.int32)
-        disc = np.stack([fu[:, _DISC_P], fv[:, _DISC_P]], axis=-1)
-        self.disc_c = np.round(disc).astype(int).tolist()  # (N, D, 2)
-        disc_r = np.round(np.maximum(_DISC_R * px[:, None], 0.5) * SCALE)
+        k = half / np.maximum(np.sqrt(d[0] * d[0] + d[1] * d[1]), 1e-9)
+        d = (d * k)[..., None]  # half a width along the limb
+        ends = np.where(_OUTLINE_END.astype(bool), b[..., None], a[..., None])  # (2, N, L + 1, 10)
+        outline = ends + d * _ALONG + d[::-1] * _PERP * _ACROSS
+        self.limbs = np.rint(outline).transpose(1, 2, 3, 0).astype(np.int32, order="C")
+        self.disc_c = (
+            np.rint(fuv[:, :, _DISC_P]).transpose(1, 2, 0).astype(int).tolist()
+        )  # (N, D, 2)
+        disc_r = np.rint(np.maximum(_DISC_R * px[:, None], 0.5) * SCALE)
         self.disc_r = disc_r.astype(int).tolist()
-        torso = np.stack([fu[:, _N : _N + _NT], fv[:, _N : _N + _NT]], axis=-1)
-        self.torso = np.round(torso).astype(np.int32)  # (N, T, 2)
+        torso = np.rint(fuv[:, :, _N : _N + _NT])
+        self.torso = torso.transpose(1, 2, 0).astype(np.int32, order="C")  # (N, T, 2)
         # Painting order of the parts, far to near: legs, arms, torso, head.
-        keys = np.concatenate(
-            [(zs[:, _KEY_A] + zs[:, _KEY_B]) / 2, chest[:, None], zs[:, _J["head"], None] - 0.01],
-            axis=1,
-        )
+        keys = np.empty((n, 6))
+        keys[:, :4] = (zs[:, _KEY_A] + zs[:, _KEY_B]) / 2
+        keys[:, 4] = chest
+        keys[:, 5] = zs[:, _J["head"]] - 0.01
         self.order = np.argsort(-keys, axis=1, kind="stable").tolist()
         zh = zs[:, _FACE : _EYE_R + 1]
         head_z = zs[:, _J["head"], None] + 0.02
@@ -288,19 +311,13 @@ class Figures:
         self.face_first = [f[0] for f in flags]  # the face is at the back
         self.face_seen = [f[1] for f in flags]
         self.eyes_seen = [f[2:] for f in flags]
-        # Colours with the fog at the chest distance.
+        # Colours with the fog at the chest distance, alpha 0 (what covers the patch).
         f = (1.0 - np.exp(-chest / view.fog) if view.fog > 0 else np.zeros(n))[:, None, None]
-        base = [
-            [shirt or SHIRTS[k % len(SHIRTS)], TROUSERS[k % len(TROUSERS)],
-             SKIN[(k * 7 + 1) % len(SKIN)], HAIR[(k * 3 + 2) % len(HAIR)]]
-            for shirt, k in zip(shirts, (int(p.id) for p in people), strict=True)
-        ]  # fmt: skip
-        cols = np.array(base, dtype=np.float64) * (1.0 - f) + _FOG * f  # within 0..255
-        rgba = [[(r, g, b_, 0) for r, g, b_ in person] for person in cols.astype(int).tolist()]
-        self.shirt = [c[0] for c in rgba]
-        self.trousers = [c[1] for c in rgba]
-        self.skin = [c[2] for c in rgba]
-        self.hair = [c[3] for c in rgba]
+        base = _base_colors(tuple((int(p.id), s) for p, s in zip(people, shirts, strict=True)))
+        rgba = np.zeros((n, 4, 4), dtype=int)
+        rgba[..., :3] = base * (1.0 - f) + _FOG * f  # within 0..255
+        # (N, 4) shirt, trousers, skin, hair.
+        self.colors: list[list[list[int]]] = rgba.tolist()
 
     def draw(self, canvas: Canvas, i: int) -> None:
         """Paint person ``i`` (a billboard at their chest depth)."""
@@ -312,7 +329,7 @@ class Figures:
         patch = canvas.open_patch(x0, y0, x1, y1)
         px = self.px[i]
         limbs, dc, dr = self.limbs[i], self.disc_c[i], self.disc_r[i]
-        shirt, trousers, skin = self.shirt[i], self.trousers[i], self.skin[i]
+        shirt, trousers, skin, hair = self.colors[i]
         poly, circle, aa = cv2.fillConvexPoly, cv2.circle, cv2.LINE_AA
         small = px <= 40  # shoes are sub-pixel further away
         for what in self.order[i]:
@@ -331,7 +348,7 @@ class Figures:
                 poly(patch, hull, shirt, aa, SHIFT)
             else:
                 poly(patch, limbs[6], skin, aa, SHIFT)
-                discs = [(_D_FACE, skin), (_D_HAIR, self.hair[i])]
+                discs = [(_D_FACE, skin), (_D_HAIR, hair)]
                 if not self.face_first[i]:
                     discs.reverse()
                 for d, col in discs:
