@@ -172,7 +172,7 @@ class Renderer:
         if len(self.tiles) == 0:
             return
         # Every tile line at once: clipped at the near plane, projected, drawn in one call.
-        near, cam = view.near, view.cam
+        near = view.near
         pc = view.to_cam(self.tiles.reshape(-1, 3)).reshape(-1, 2, 3)
         pc = pc[(pc[:, 0, 2] >= near) | (pc[:, 1, 2] >= near)]
         if len(pc) == 0:
@@ -180,16 +180,11 @@ class Renderer:
         a, b = pc[:, 0], pc[:, 1]
         za, zb = a[:, 2:], b[:, 2:]
         with np.errstate(divide="ignore", invalid="ignore"):
-            t = (near - za) / (zb - za)
-            cut = a + t * (b - a)  # where the line crosses the near plane
-        a = np.where(za < near, cut, a)
-        b = np.where(zb < near, cut, b)
-        ends = np.stack([a, b], axis=1)
-        z = np.maximum(ends[..., 2], near)
-        uv = np.stack(
-            [cam.fx * ends[..., 0] / z + cam.cx, cam.fy * ends[..., 1] / z + cam.cy], axis=-1
-        )
-        pts = np.round(np.clip(uv * SCALE, -8e5, 8e5)).astype(np.int32)
+            cut = a + (near - za) / (zb - za) * (b - a)  # where the line crosses the near plane
+        ends = np.where(pc[..., 2:] < near, cut[:, None], pc)  # (L, 2, 3)
+        z = np.maximum(ends[..., 2:], near)
+        uv = ends[..., :2] * view.f / z + view.c
+        pts = np.rint(np.minimum(np.maximum(uv * SCALE, -8e5), 8e5)).astype(np.int32)
         cv2.polylines(canvas.rgb, list(pts), False, (140, 133, 124), 1, cv2.LINE_8, SHIFT)
 
     def _prop_boxes(self, view: View) -> tuple[list[Box], list[float]]:

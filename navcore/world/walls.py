@@ -24,7 +24,7 @@ import numpy as np
 from navcore.types import FloatArray
 from navcore.world.canvas import SCALE, SHIFT, Canvas, Color
 from navcore.world.scene import Scene
-from navcore.world.view import FOG, LIGHT, View, clip_near, plane_coefficients
+from navcore.world.view import FOG, LIGHT, View, clip_near, plane_coefficients_many
 
 if TYPE_CHECKING:
     from navcore.world.render import CameraOptions
@@ -68,6 +68,11 @@ class WallPanels:
     def points(self) -> FloatArray:
         """(4 P + 16 P, 3) every corner, then every strip corner, for one projection."""
         return np.concatenate([self.corners.reshape(-1, 3), self.strips.reshape(-1, 3)])
+
+    @cached_property
+    def base_color(self) -> FloatArray:
+        """(P, 3) unshaded RGB of each panel: glass or wall."""
+        return np.where(self.glass[:, None], GLASS_COLOR, WALL_COLOR).astype(np.float64)
 
     @cached_property
     def lists(self) -> tuple[list[bool], list[int], list[list[bool]]]:
@@ -147,66 +152,72 @@ class WallFrame:
             return
         pc = view.to_cam(P.points)
         self.pc = pc
-        z = pc[: 4 * n_p, 2].reshape(n_p, 4)
-        x, y = pc[: 4 * n_p, 0].reshape(n_p, 4), pc[: 4 * n_p, 1].reshape(n_p, 4)
+        near = view.near
+        # The corners' x, y and z, each one contiguous (P, 4) block.
+        x, y, z = np.ascontiguousarray(pc[: 4 * n_p].reshape(n_p, 4, 3).transpose(2, 0, 1))
         cam = view.cam
-        tan_h = (cam.width / 2.0) / cam.fx
-        tan_v = (cam.height / 2.0) / cam.fy
-        vis = (z > view.near).any(axis=1)
-        vis &= ~(x < -z * tan_h - 1e-6).all(axis=1) & ~(x > z * tan_h + 1e-6).all(axis=1)
-        vis &= ~(y < -z * tan_v - 1e-6).all(axis=1) & ~(y > z * tan_v + 1e-6).all(axis=1)
+        zh, zv = z * ((cam.width / 2.0) / cam.fx), z * ((cam.height / 2.0) / cam.fy)
+        # In view: some corner in front of the near plane, and not all beyond one side.
+        beyond = np.empty((4, n_p, 4), dtype=bool)
+        np.less(x, -zh - 1e-6, out=beyond[0])
+        np.greater(x, zh + 1e-6, out=beyond[1])
+        np.less(y, -zv - 1e-6, out=beyond[2])
+        np.greater(y, zv + 1e-6, out=beyond[3])
+        vis = (z > near).any(axis=1) & ~beyond.all(axis=2).any(axis=0)
         idx = np.flatnonzero(vis)
         if len(idx) == 0:
             return
         # Every point in fixed-point pixels (valid where in front of the near plane).
-        self.front_arr = pc[:, 2] >= view.near
+        self.front_arr = pc[:, 2] >= near
         self.front = self.front_arr.tolist()
         # Per panel: its corners and every strip point in front of the near plane.
+        corner_front = self.front_arr[: 4 * n_p].reshape(n_p, 4).all(axis=1)
         self.all_front = bool(self.front_arr.all())
         if not self.all_front:
             self.panel_front = (
-                self.front_arr[: 4 * n_p].reshape(n_p, 4).all(axis=1)
-                & self.front_arr[4 * n_p :].reshape(n_p, -1).all(axis=1)
+                corner_front & self.front_arr[4 * n_p :].reshape(n_p, -1).all(axis=1)
             ).tolist()
-        zs = np.maximum(pc[:, 2], view.near)
-        uv = pc[:, :2] / zs[:, None] * np.array([cam.fx, cam.fy]) + np.array([cam.cx, cam.cy])
-        self.fix = np.round(np.clip(uv, -1e5, 1e5) * SCALE).astype(np.int32)
+        zs = np.maximum(pc[:, 2], near)
+        uv = pc[:, :2] / zs[:, None] * view.f + view.c
+        self.fix = np.rint(np.minimum(np.maximum(uv, -1e5), 1e5) * SCALE).astype(np.int32)
         # Screen boxes: of the corners, or the whole image where a panel crosses the near
         # plane (its projection is unbounded there).
-        u, v = uv[: 4 * n_p, 0].reshape(n_p, 4)[idx], uv[: 4 * n_p, 1].reshape(n_p, 4)[idx]
-        crossing = (z[idx] < view.near).any(axis=1)
-        box = np.stack([u.min(axis=1), v.min(axis=1), u.max(axis=1), v.max(axis=1)], axis=1)
-        box[crossing] = (0.0, 0.0, float(cam.width), float(cam.height))
+        c = uv[: 4 * n_p].reshape(n_p, 4, 2)[idx]
+        box = np.concatenate([c.min(axis=1), c.max(axis=1)], axis=1)
+        box[~corner_front[idx]] = (0.0, 0.0, float(cam.width), float(cam.height))
         mid = centres[idx]
-        dist = np.linalg.norm(mid - view.origin, axis=1)
+        to_mid = mid - view.origin
+        dist = np.sqrt(np.add.reduce(to_mid * to_mid, axis=1))
         n = P.normals[idx]
-        facing = np.sign(np.sum(n[:, :2] * (view.origin[:2] - mid[:, :2]), axis=1))
+        facing = np.sign(np.add.reduce(n[:, :2] * (view.origin[:2] - mid[:, :2]), axis=1))
         n = n * np.where(facing == 0, 1.0, facing)[:, None]
         k = 0.62 + 0.38 * np.maximum(n @ LIGHT, 0.0)
-        base = np.where(P.glass[idx, None], GLASS_COLOR, WALL_COLOR) * k[:, None]
+        base = P.base_color[idx] * k[:, None]
         fog = np.zeros((len(idx), 1))
         if options.fog > 0:
             fog = (1.0 - np.exp(-dist / options.fog))[:, None]
-        colors = np.clip(base * (1 - fog) + FOG * fog, 0, 255).astype(int)
+        colors = np.minimum(np.maximum(base * (1 - fog) + FOG * fog, 0), 255)
         strip_col = P.strip_color[idx] * (1 - fog[..., None]) + FOG * fog[..., None]
-        # Colours as lists (OpenCV takes any sequence): cheaper than tuples built one by one.
+        # Colours as lists (OpenCV takes any sequence), indexed by panel (those in view set).
+        color_all = np.zeros((n_p, 3), dtype=int)
+        color_all[idx] = colors
+        self.color: list[Color] = color_all.tolist()  # type: ignore[assignment]
+        strip_all = np.zeros((n_p, N_STRIPS, 3), dtype=int)
+        strip_all[idx] = strip_col
+        self.strip_color: list[list[Color]] = strip_all.tolist()  # type: ignore[assignment]
         ids = idx.tolist()
-        self.color: dict[int, Color] = dict(zip(ids, colors.tolist(), strict=True))  # type: ignore[arg-type]
-        self.strip_color: dict[int, list[Color]] = dict(
-            zip(ids, strip_col.astype(int).tolist(), strict=True)
-        )  # type: ignore[arg-type]
-        self.items = list(
-            zip(dist.tolist(), idx.tolist(), [tuple(b) for b in box.tolist()], strict=True)
-        )
-        self.box: dict[int, Box] = {i: b for _, i, b in self.items}  # type: ignore[misc]
+        boxes = [tuple(b) for b in box.tolist()]
+        self.items = list(zip(dist.tolist(), ids, boxes, strict=True))
+        self.box: dict[int, Box] = dict(zip(ids, boxes, strict=True))  # type: ignore[arg-type]
         self.glass, self.wall, self.strip_on = P.lists
         self.n_panels = n_p
-        # One id per wall: its panels share the wall's plane.
-        self.wall_plane: dict[int, tuple[float, float, float] | None] = {}
-        for i in ids:
-            w = self.wall[i]
-            if w not in self.wall_plane:
-                self.wall_plane[w] = plane_coefficients(pc[4 * i : 4 * i + 4])
+        # One id per wall: its panels share the wall's plane (that of its first in view).
+        walls = P.wall[idx]
+        first = idx[np.flatnonzero(np.diff(walls, prepend=-1))]
+        planes = plane_coefficients_many(pc[: 4 * n_p].reshape(n_p, 4, 3)[first])
+        self.wall_plane: dict[int, tuple[float, float, float] | None] = dict(
+            zip(P.wall[first].tolist(), planes, strict=True)
+        )
 
     def _corner(self, panel: int, k: int) -> int:
         return 4 * panel + k
