@@ -25,7 +25,8 @@ def as_boxes(boxes: npt.ArrayLike) -> FloatArray:
 def box_area(boxes: FloatArray) -> FloatArray:
     """(N,) areas [px^2]; degenerate boxes have area 0."""
     b = as_boxes(boxes)
-    return np.clip(b[:, 2] - b[:, 0], 0, None) * np.clip(b[:, 3] - b[:, 1], 0, None)
+    # np.maximum(x, 0.0) is np.clip(x, 0, None) in one ufunc call
+    return np.maximum(b[:, 2] - b[:, 0], 0.0) * np.maximum(b[:, 3] - b[:, 1], 0.0)
 
 
 def iou_matrix(a: FloatArray, b: FloatArray) -> FloatArray:
@@ -37,7 +38,7 @@ def iou_matrix(a: FloatArray, b: FloatArray) -> FloatArray:
     y0 = np.maximum(a[:, None, 1], b[None, :, 1])
     x1 = np.minimum(a[:, None, 2], b[None, :, 2])
     y1 = np.minimum(a[:, None, 3], b[None, :, 3])
-    inter = np.clip(x1 - x0, 0, None) * np.clip(y1 - y0, 0, None)
+    inter = np.maximum(x1 - x0, 0.0) * np.maximum(y1 - y0, 0.0)
     union = box_area(a)[:, None] + box_area(b)[None, :] - inter
     return np.where(union > 0, inter / np.maximum(union, 1e-12), 0.0)
 
@@ -71,23 +72,35 @@ def clip_boxes(boxes: FloatArray, width: int, height: int) -> FloatArray:
 def shrink_boxes(boxes: FloatArray, fx: float = 1.0, fy: float = 1.0) -> FloatArray:
     """Boxes scaled about their centres: width by ``fx``, height by ``fy``."""
     b = as_boxes(boxes)
-    c = np.stack([(b[:, 0] + b[:, 2]) / 2, (b[:, 1] + b[:, 3]) / 2], axis=1)
-    half = np.stack([(b[:, 2] - b[:, 0]) * fx / 2, (b[:, 3] - b[:, 1]) * fy / 2], axis=1)
-    return np.concatenate([c - half, c + half], axis=1)
+    out = np.empty((len(b), 4))
+    for k, f in ((0, fx), (1, fy)):
+        c = (b[:, k] + b[:, k + 2]) / 2
+        half = (b[:, k + 2] - b[:, k]) * f / 2
+        out[:, k] = c - half
+        out[:, k + 2] = c + half
+    return out
 
 
 def xyxy_to_xyah(boxes: FloatArray) -> FloatArray:
     """(N, 4) boxes -> (N, 4) centre x, centre y, aspect (w / h), height [px]."""
     b = as_boxes(boxes)
-    w = b[:, 2] - b[:, 0]
+    out = np.empty((len(b), 4))  # filled column by column (cheaper than np.stack)
     h = np.maximum(b[:, 3] - b[:, 1], 1e-6)
-    return np.stack([(b[:, 0] + b[:, 2]) / 2, (b[:, 1] + b[:, 3]) / 2, w / h, h], axis=1)
+    out[:, 0] = (b[:, 0] + b[:, 2]) / 2
+    out[:, 1] = (b[:, 1] + b[:, 3]) / 2
+    out[:, 2] = (b[:, 2] - b[:, 0]) / h
+    out[:, 3] = h
+    return out
 
 
 def xyah_to_xyxy(xyah: FloatArray) -> FloatArray:
     """Inverse of ``xyxy_to_xyah``."""
     a = np.asarray(xyah, dtype=np.float64).reshape(-1, 4)
-    w = a[:, 2] * a[:, 3]
-    return np.stack(
-        [a[:, 0] - w / 2, a[:, 1] - a[:, 3] / 2, a[:, 0] + w / 2, a[:, 1] + a[:, 3] / 2], axis=1
-    )
+    half_w = a[:, 2] * a[:, 3] / 2
+    half_h = a[:, 3] / 2
+    out = np.empty((len(a), 4))
+    out[:, 0] = a[:, 0] - half_w
+    out[:, 1] = a[:, 1] - half_h
+    out[:, 2] = a[:, 0] + half_w
+    out[:, 3] = a[:, 1] + half_h
+    return out

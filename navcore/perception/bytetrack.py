@@ -153,8 +153,8 @@ class ByteTracker:
     def _predict_all(self) -> None:
         if not self.tracks:
             return
-        mean = np.stack([t.mean for t in self.tracks])
-        cov = np.stack([t.cov for t in self.tracks])
+        mean = np.array([t.mean for t in self.tracks])
+        cov = np.array([t.cov for t in self.tracks])
         lost = np.array([t.state != TrackState.TRACKED for t in self.tracks])
         mean[lost, 7] = 0.0  # a lost box keeps its height (as in ByteTrack)
         mean, cov = kalman_box.predict(mean, cov)
@@ -166,9 +166,9 @@ class ByteTracker:
     ) -> None:
         if not pairs:
             return
-        mean = np.stack([t.mean for t, _ in pairs])
-        cov = np.stack([t.cov for t, _ in pairs])
-        z = np.stack([xyah[d] for _, d in pairs])
+        mean = np.array([t.mean for t, _ in pairs])
+        cov = np.array([t.cov for t, _ in pairs])
+        z = xyah[[d for _, d in pairs]]
         mean, cov = kalman_box.update(mean, cov, z)
         for i, (t, d) in enumerate(pairs):
             t.mean, t.cov = mean[i], cov[i]
@@ -217,12 +217,18 @@ class ByteTracker:
 
         high = np.flatnonzero(s >= opts.high_threshold)
         low = np.flatnonzero((s > opts.low_threshold) & (s < opts.high_threshold))
+        # The predicted boxes of all tracks, converted together: each stage below reads
+        # those of tracks no earlier stage has corrected.
+        pred = _boxes(self.tracks)
+        rows = {id(t): i for i, t in enumerate(self.tracks)}
         confirmed = [t for t in self.tracks if t.activated]
         unconfirmed = [t for t in self.tracks if not t.activated]
 
+        def boxes_of(tracks: list[Track]) -> FloatArray:
+            return pred[[rows[id(t)] for t in tracks]]
+
         # 1st association: high boxes against every confirmed track, tracked or lost.
-        pool_boxes = _boxes(confirmed)
-        iou = iou_matrix(pool_boxes, b[high])
+        iou = iou_matrix(boxes_of(confirmed), b[high])
         if opts.fuse_score and len(high):
             iou = iou * s[high][None, :]
         pairs, rest_t, rest_d = _assign(1.0 - iou, 1.0 - opts.match_iou_high)
@@ -231,15 +237,17 @@ class ByteTracker:
 
         # 2nd association: low boxes against the still unmatched, previously tracked ones.
         r_tracked = [confirmed[i] for i in rest_t if confirmed[i].state == TrackState.TRACKED]
-        iou = iou_matrix(_boxes(r_tracked), b[low])
-        pairs, _, _ = _assign(1.0 - iou, 1.0 - opts.match_iou_low)
-        self._correct([(r_tracked[r], int(low[k])) for r, k in pairs], xyah, s)
+        if len(low) and r_tracked:
+            iou = iou_matrix(boxes_of(r_tracked), b[low])
+            pairs, _, _ = _assign(1.0 - iou, 1.0 - opts.match_iou_low)
+            self._correct([(r_tracked[r], int(low[k])) for r, k in pairs], xyah, s)
 
         # Unconfirmed tracks (seen in one frame) take the remaining high boxes.
-        iou = iou_matrix(_boxes(unconfirmed), b[high_left])
-        pairs, _, rest_d = _assign(1.0 - iou, 1.0 - opts.match_iou_unconfirmed)
-        self._correct([(unconfirmed[r], int(high_left[k])) for r, k in pairs], xyah, s)
-        high_left = high_left[rest_d]
+        if len(high_left) and unconfirmed:
+            iou = iou_matrix(boxes_of(unconfirmed), b[high_left])
+            pairs, _, rest_d = _assign(1.0 - iou, 1.0 - opts.match_iou_unconfirmed)
+            self._correct([(unconfirmed[r], int(high_left[k])) for r, k in pairs], xyah, s)
+            high_left = high_left[rest_d]
 
         # 3D stage: what is left, by map distance.
         if det_xy is not None and track_xy is not None and len(high_left):

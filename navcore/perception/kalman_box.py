@@ -22,6 +22,11 @@ STD_WEIGHT_VELOCITY = 1.0 / 160.0
 _F = np.eye(8)
 _F[:4, 4:] = np.eye(4)  # one frame per step
 _H = np.eye(4, 8)
+_WP, _WV = STD_WEIGHT_POSITION, STD_WEIGHT_VELOCITY
+_PROCESS_WEIGHT = np.array([_WP, _WP, 0.0, _WP, _WV, _WV, 0.0, _WV])
+"""the process noise's 1-sigma per unit of box height (the aspect terms are fixed)"""
+_DIAG8 = np.arange(8)
+_DIAG4 = np.arange(4)
 
 
 def initiate(measurement: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -54,14 +59,13 @@ def predict(mean: FloatArray, cov: FloatArray) -> tuple[FloatArray, FloatArray]:
     """One frame ahead for every track."""
     if len(mean) == 0:
         return mean.copy(), cov.copy()
-    h = mean[:, 3]
-    wp, wv = STD_WEIGHT_POSITION, STD_WEIGHT_VELOCITY
-    one = np.ones_like(h)
-    std = np.stack([wp * h, wp * h, 1e-2 * one, wp * h, wv * h, wv * h, 1e-5 * one, wv * h], axis=1)
+    # (N, 8) 1-sigma: weight x height, as the products w * h, and the fixed aspect terms.
+    std = mean[:, 3:4] * _PROCESS_WEIGHT
+    std[:, 2] = 1e-2
+    std[:, 6] = 1e-5
     new_mean = mean @ _F.T
     new_cov = _F @ cov @ _F.T
-    idx = np.arange(8)
-    new_cov[:, idx, idx] += std**2
+    new_cov[:, _DIAG8, _DIAG8] += std**2
     return new_mean, new_cov
 
 
@@ -72,12 +76,10 @@ def update(
     if len(mean) == 0:
         return mean.copy(), cov.copy()
     z = np.asarray(measurement, dtype=np.float64).reshape(-1, 4)
-    h = mean[:, 3]
-    wp = STD_WEIGHT_POSITION
-    std = np.stack([wp * h, wp * h, 1e-1 * np.ones_like(h), wp * h], axis=1)
+    std = mean[:, 3:4] * _PROCESS_WEIGHT[:4]
+    std[:, 2] = 1e-1
     S = cov[:, :4, :4].copy()
-    idx = np.arange(4)
-    S[:, idx, idx] += std**2
+    S[:, _DIAG4, _DIAG4] += std**2
     PHt = cov[:, :, :4]  # cov @ H.T
     # K = P H^T S^-1, solved rather than inverted; S is symmetric.
     K = np.linalg.solve(S, np.swapaxes(PHt, 1, 2)).swapaxes(1, 2)

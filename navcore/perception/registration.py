@@ -45,6 +45,10 @@ FloatArray = npt.NDArray[np.floating[Any]]
 BoolArray = npt.NDArray[np.bool_]
 IntArray = npt.NDArray[np.int64]
 
+_DEPTH_SLACK = 1e-6
+"""slack of the depth pre-selection [m]: far more than a matrix-vector product's rounding
+differs from the full transform's on LiDAR coordinates (below 1e-9 m within 1 km)"""
+
 
 @dataclass(frozen=True)
 class RegistrationOptions:
@@ -166,33 +170,39 @@ def _column_bins(u: FloatArray, width: int) -> npt.NDArray[np.int16]:
     return ((np.clip(u, lo, hi) - lo) * (2000.0 / (hi - lo))).astype(np.int16)
 
 
-class _ColumnIndex:
-    """Pixels sorted by column bin, to find the ones inside boxes without a pass over all
-    of them per box: a box's columns are one contiguous run of the sorted pixels, tested
-    exactly (bounds included) on that run only."""
+def _points_in_boxes(uv: FloatArray, width: int, boxes: FloatArray) -> tuple[IntArray, IntArray]:
+    """The pixels of (N, 2) ``uv`` inside each of (M, 4) boxes (bounds included), all boxes
+    in one pass: (K,) indices into ``uv``, box after box (in column order within a box),
+    and (M,) how many per box.
 
-    def __init__(self, uv: FloatArray, width: int) -> None:
-        self.width = width
-        bins = _column_bins(uv[:, 0], width)
-        self.order = np.argsort(bins, kind="stable")
-        self.bins = bins[self.order]
-        self.u, self.v = uv[self.order, 0], uv[self.order, 1]
-
-    def inside(self, boxes: FloatArray) -> tuple[IntArray, IntArray]:
-        """The pixels inside each of (M, 4) boxes, all boxes in one pass: (K,) indices into
-        ``uv``, box after box (in column order within a box), and (M,) how many per box."""
-        b = as_boxes(boxes)
-        m = len(b)
-        bad = np.isnan(b).any(axis=1)  # a NaN side holds no pixel
-        edges = _column_bins(np.where(bad[:, None], 0.0, b[:, [0, 2]]), self.width)
-        lo = self.bins.searchsorted(edges[:, 0], side="left")
-        hi = self.bins.searchsorted(edges[:, 1], side="right")
-        run = np.where(bad, 0, np.maximum(hi - lo, 0))
-        box = np.repeat(np.arange(m), run)
-        pos = np.arange(len(box)) + np.repeat(lo - (np.cumsum(run) - run), run)
-        u, v, bb = self.u[pos], self.v[pos], b[box]
-        hit = (u >= bb[:, 0]) & (u <= bb[:, 2]) & (v >= bb[:, 1]) & (v <= bb[:, 3])
-        return self.order[pos[hit]], np.bincount(box[hit], minlength=m)
+    The pixels are sorted by column bin, so that a box's columns are one contiguous run of
+    them, tested exactly on that run only; only the pixels in a bin some box reaches are
+    sorted (the rest of the image holds no hit, and leaving it out changes no run: a
+    stable sort keeps the order of what remains).
+    """
+    b = as_boxes(boxes)
+    m = len(b)
+    bad = np.isnan(b).any(axis=1)  # a NaN side holds no pixel
+    edges = _column_bins(np.where(bad[:, None], 0.0, b[:, [0, 2]]), width).astype(np.int64)
+    bins = _column_bins(uv[:, 0], width)
+    # The bins covered by at least one box: +1 where a box's run starts, -1 after it ends.
+    step = np.zeros(2002, dtype=np.int64)
+    good = ~bad & (edges[:, 1] >= edges[:, 0])
+    np.add.at(step, edges[good, 0], 1)
+    np.add.at(step, edges[good, 1] + 1, -1)
+    keep = np.flatnonzero(np.cumsum(step)[bins] > 0)
+    kept = bins[keep]
+    order = keep[np.argsort(kept, kind="stable")]
+    sorted_bins = bins[order]
+    lo = sorted_bins.searchsorted(edges[:, 0], side="left")
+    hi = sorted_bins.searchsorted(edges[:, 1], side="right")
+    run = np.where(bad, 0, np.maximum(hi - lo, 0))
+    box = np.repeat(np.arange(m), run)
+    pos = np.arange(len(box)) + np.repeat(lo - (np.cumsum(run) - run), run)
+    idx = order[pos]
+    u, v, bb = uv[idx, 0], uv[idx, 1], b[box]
+    hit = (u >= bb[:, 0]) & (u <= bb[:, 2]) & (v >= bb[:, 1]) & (v <= bb[:, 3])
+    return idx[hit], np.bincount(box[hit], minlength=m)
 
 
 class DepthRegistrar:
@@ -237,13 +247,26 @@ class DepthRegistrar:
         p_l = np.asarray(points, dtype=np.float64).reshape(-1, 3)
         T_rl = np.asarray(T_robot_lidar, dtype=np.float64)
         if m and len(p_l):
-            # Height first (one row of the transform), so only plausible points are projected.
+            # Height first (one row of the transform), and the depth along the optical axis
+            # by one row of the camera transform too, so only plausible points are
+            # transformed and projected. That row is a matrix-vector product whose last bit
+            # may differ from the full transform's, so it pre-selects with a slack; the
+            # exact depth test is made on the transformed points (the same values as
+            # transforming all of them: the product is computed row by row).
             if T_rl[2, 0] == 0.0 and T_rl[2, 1] == 0.0 and T_rl[2, 2] == 1.0:
                 z_robot = p_l[:, 2] + T_rl[2, 3]  # a level LiDAR: the same values, cheaper
             else:
                 z_robot = p_l @ T_rl[2, :3] + T_rl[2, 3]
-            p_l = p_l.take(np.flatnonzero((z_robot >= o.min_height) & (z_robot <= o.max_height)), 0)
-            p_cam = transform_points(T_camera_lidar(camera, T_rl), p_l)
+            T_cl = T_camera_lidar(camera, T_rl)
+            z_row = p_l @ T_cl[2, :3]
+            plausible = (
+                (z_robot >= o.min_height)
+                & (z_robot <= o.max_height)
+                & (z_row > camera.min_depth - T_cl[2, 3] - _DEPTH_SLACK)
+                & (z_row <= o.max_depth - T_cl[2, 3] + _DEPTH_SLACK)
+            )
+            p_l = p_l.take(np.flatnonzero(plausible), 0)
+            p_cam = transform_points(T_cl, p_l)
             # Only points in front of the camera (z > min_depth, which no camera projects) and
             # within max_depth are projected.
             z_cam = p_cam[:, 2]
@@ -253,15 +276,14 @@ class DepthRegistrar:
             if not vis.all():
                 near, uv = near[vis], uv[vis]
             # near: index into p_l (and z_cam, the depth along the optical axis) of each
-            # visible point; boxes are looked up in the points' column index.
-            columns = _ColumnIndex(uv, camera.width)
+            # visible point; boxes are looked up by the points' image columns.
             prior = np.full(m, np.nan) if prior_depth is None else np.asarray(prior_depth, float)
             full = self.extend_cut_boxes(b, camera)
             # Each box's points as increasing indices into p_l (the order of the points),
             # looked up with those of the claim boxes (below) in one pass.
             shrunk = shrink_boxes(full, o.box_shrink_x, o.box_shrink_y)
             claim_boxes = shrink_boxes(full, 1.0 + 2.0 * o.claim_margin, 1.0)
-            hits, counts = columns.inside(np.concatenate([shrunk, claim_boxes]))
+            hits, counts = _points_in_boxes(uv, camera.width, np.concatenate([shrunk, claim_boxes]))
             hits = near[hits]
             num_points = counts[:m].astype(np.int64)
             n_own = int(num_points.sum())

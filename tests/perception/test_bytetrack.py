@@ -157,3 +157,24 @@ def test_camera_motion_compensation_keeps_ids_while_the_robot_turns():
     rows = run(True)
     assert all(r == rows[0] for r in rows) and len(rows[0]) == 5
     assert any(r != run(False)[0] for r in run(False))
+
+
+@pytest.mark.parametrize("n", [1, 3, 8])
+def test_kalman_predict_equals_the_matrix_products(n: int) -> None:
+    # predict's noise set-up (weights x heights in one product) and F x, F P F^T give the
+    # values of the textbook expressions to the bit.
+    rng = np.random.default_rng(n)
+    mean = rng.normal(0.0, 50.0, (n, 8))
+    a = rng.normal(size=(n, 8, 8))
+    cov = a @ np.swapaxes(a, 1, 2)
+    got_mean, got_cov = kalman_box.predict(mean, cov)
+    h = mean[:, 3]
+    wp, wv = kalman_box.STD_WEIGHT_POSITION, kalman_box.STD_WEIGHT_VELOCITY
+    one = np.ones_like(h)
+    std = np.stack([wp * h, wp * h, 1e-2 * one, wp * h, wv * h, wv * h, 1e-5 * one, wv * h], 1)
+    F = np.eye(8)
+    F[:4, 4:] = np.eye(4)
+    want_cov = F @ cov @ F.T
+    want_cov[:, np.arange(8), np.arange(8)] += std**2
+    np.testing.assert_array_equal(got_mean, mean @ F.T)
+    np.testing.assert_array_equal(got_cov, want_cov)

@@ -7,6 +7,7 @@ import pytest
 
 from navcore.perception.camera import (
     PinholeCamera,
+    camera_mount,
     invert_transform,
     project_world,
     transform_points,
@@ -192,3 +193,48 @@ def test_a_tilted_lidar_gives_the_same_positions_as_a_level_one():
     np.testing.assert_array_equal(tilted.ok, level.ok)
     np.testing.assert_allclose(tilted.p_map, level.p_map, atol=1e-9)
     np.testing.assert_array_equal(tilted.num_points, level.num_points)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_points_in_boxes_equals_a_test_of_every_point(seed: int) -> None:
+    # The column-sorted lookup (only the bins some box reaches) finds exactly the pixels a
+    # plain test of every pixel against every box finds, in column order within a box.
+    from navcore.perception.registration import _column_bins, _points_in_boxes
+
+    rng = np.random.default_rng(seed)
+    width = 320
+    uv = np.c_[rng.uniform(-2 * width, 3 * width, 4000), rng.uniform(-50, 300, 4000)]
+    uv[:50, 0] = np.round(uv[:50, 0])  # pixels on box edges
+    x0 = rng.uniform(-100, width, 6)
+    y0 = rng.uniform(0, 200, 6)
+    boxes = np.c_[x0, y0, x0 + rng.uniform(0, 120, 6), y0 + rng.uniform(0, 120, 6)]
+    boxes[0, 0] = uv[0, 0]
+    boxes[1] = np.nan  # holds nothing
+    idx, counts = _points_in_boxes(uv, width, boxes)
+    bins = _column_bins(uv[:, 0], width)
+    want = []
+    for b in boxes:
+        hit = np.flatnonzero(
+            (uv[:, 0] >= b[0]) & (uv[:, 0] <= b[2]) & (uv[:, 1] >= b[1]) & (uv[:, 1] <= b[3])
+        )
+        want.append(hit[np.argsort(bins[hit], kind="stable")])
+    assert counts.tolist() == [len(w) for w in want]
+    np.testing.assert_array_equal(idx, np.concatenate(want))
+
+
+def test_points_at_the_depth_limits_are_registered_exactly_as_the_limits_say() -> None:
+    # The depth pre-selection (one row of the transform, with a slack) keeps every point
+    # the exact test on the transformed points keeps: a box on returns at exactly
+    # max_depth registers; the same returns 1 mm further do not.
+    opts = RegistrationOptions(max_depth=6.0, surface_offset=0.0)
+    reg = DepthRegistrar(opts)
+    cam = PinholeCamera(160, 120, 80.0, 80.0, 80.0, 60.0, camera_mount(height=1.0, forward=0.0))
+    T_rl = np.eye(4)  # LiDAR at the floor below the camera, level
+    ys, zs = np.meshgrid(np.linspace(-0.2, 0.2, 5), np.linspace(0.8, 1.4, 5))
+    for depth, registered in ((6.0, True), (6.001, False)):
+        pts = np.c_[np.full(ys.size, depth), ys.ravel(), zs.ravel()]
+        uv, ok, z = project_world(cam, np.eye(4), pts)
+        assert ok.all() and (z == depth).all()
+        box = np.array([[uv[:, 0].min() - 5, uv[:, 1].min() - 5, uv[:, 0].max() + 5, 120.0]])
+        out = reg.register(pts, T_rl, cam, box, np.eye(4))
+        assert bool(out.ok[0]) == registered
