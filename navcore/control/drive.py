@@ -65,11 +65,15 @@ def to_unicycle(
     rotate_threshold: float = 1.0,
     heading_gain: float = 2.0,
     face: float | None = None,
+    reverse_threshold: float = 0.0,
 ) -> tuple[VelocityCommand, bool]:
     """Command for a unicycle following the map-frame ``velocity`` (2,) [m/s].
 
     heading: robot yaw [rad]; current: measured (v, w). ``face`` is the direction to turn
     to when ``velocity`` is (almost) zero (e.g. towards the sub-goal); None = stop turning.
+    A velocity within ``reverse_threshold`` [rad] of straight behind (ORCA backing away
+    from someone too close) is followed in reverse, at its component along the heading
+    (at most ``max_reverse``) while the back turns towards it; 0 = always turn to face it.
     Returns the command and whether the robot is rotating in place.
     """
     speed = float(math.hypot(velocity[0], velocity[1]))
@@ -80,6 +84,11 @@ def to_unicycle(
     else:
         return limit_unicycle(0.0, 0.0, current, limits, dt), False
     error = wrap_angle(target - heading)
+    if speed > 0.0 and abs(error) > math.pi - reverse_threshold:
+        back = wrap_angle(error - math.pi)
+        return limit_unicycle(
+            speed * math.cos(error), heading_gain * back, current, limits, dt
+        ), False
     w = heading_gain * error
     if abs(error) > rotate_threshold:
         return limit_unicycle(0.0, w, current, limits, dt), True

@@ -83,6 +83,8 @@ class OrcaOptions:
     goal_tolerance: float = 0.2  # [m] stop this close to the path's end
     slow_radius: float = 1.0  # [m] slow down linearly inside this distance to the end
     rotate_threshold: float = 1.0  # [rad] rotate in place above this heading error
+    reverse_threshold: float = 0.6  # [rad] back up along an ORCA velocity this close to
+    # straight behind instead of turning round (drive.py; 0 = never)
     heading_gain: float = 2.0  # [1/s] yaw rate per heading error
     # progress and recovery
     recovery: bool = True
@@ -115,8 +117,14 @@ class OrcaController:
             o.max_speed, o.max_reverse, o.max_yaw_rate, o.max_accel, o.max_yaw_accel
         )
         self.rule = make_rule(o.responsibility, max_share=o.max_share)
+        # People's discs carry the safety margin here too: perceived positions are a few
+        # centimetres off, and a footprint swung to within the bare margin of a perceived
+        # disc can touch the person.
         self._guard = FootprintGuard(
-            o.half_length, o.half_width, dt=o.time_step, person_radius=o.person_radius
+            o.half_length,
+            o.half_width,
+            dt=o.time_step,
+            person_radius=o.person_radius + o.safety_margin,
         )
         self.recovery = Recovery(
             RecoveryOptions(
@@ -307,6 +315,7 @@ class OrcaController:
             rotate_threshold=o.rotate_threshold,
             heading_gain=o.heading_gain,
             face=None,
+            reverse_threshold=o.reverse_threshold,
         )
 
     def _stop(self, state: RobotState) -> VelocityCommand:

@@ -7,6 +7,11 @@ horizon under it; if it would come closer to an obstacle segment or a person's d
 ``margin`` (and closer than it is now: a robot already near something may still move
 away), the command is weakened in turn to "no turning", "turning only" and "stop", and
 the first safe one is sent. This is the role nav2's collision monitor plays.
+
+The outline of occupied costmap cells lies up to a cell beyond what the LiDAR hit, so a
+robot squeezing past someone can overlap it. Overlap is measured, not clamped at zero:
+the footprint shrunk by ``DEPTH_LEVELS`` gives a (negative) depth, so a command that would
+push the footprint deeper into an outline is refused like one that would come closer.
 """
 
 from __future__ import annotations
@@ -23,6 +28,9 @@ from navcore.geometry import footprint_polygon, point_polygon_distance, polygon_
 from navcore.types import FloatArray, Pose2D, VelocityCommand
 
 BoolArray = npt.NDArray[np.bool_]
+
+DEPTH_LEVELS = (0.05, 0.1, 0.15, 0.2)
+"""[m] the footprint is shrunk by these to measure how deep it overlaps an outline"""
 
 
 def _segments_distance(a: FloatArray, b: FloatArray) -> FloatArray:
@@ -88,6 +96,37 @@ def _inside(px: FloatArray, py: FloatArray, cx: FloatArray, cy: FloatArray) -> B
     return np.count_nonzero(crosses & (x < xint), axis=2) % 2 == 1
 
 
+def _segment_gaps(cx: FloatArray, cy: FloatArray, segments: FloatArray) -> FloatArray:
+    """(P,) gaps from P quadrilaterals with corners (P, 4) to (M, 2, 2) segments, 0 where
+    one touches (``_segments_distance`` and ``points_in_polygon``'s arithmetic)."""
+    ax, ay = cx[:, :, None], cy[:, :, None]
+    bx, by = cx[:, NEXT_CORNER][:, :, None], cy[:, NEXT_CORNER][:, :, None]
+    s = segments
+    qx1, qy1, qx2, qy2 = s[:, 0, 0], s[:, 0, 1], s[:, 1, 0], s[:, 1, 1]
+
+    def cross(ox: FloatArray, oy: FloatArray, ux: FloatArray, uy: FloatArray,
+              vx: FloatArray, vy: FloatArray) -> FloatArray:  # fmt: skip
+        return (ux - ox) * (vy - oy) - (uy - oy) * (vx - ox)
+
+    d1, d2 = cross(qx1, qy1, qx2, qy2, ax, ay), cross(qx1, qy1, qx2, qy2, bx, by)
+    d3, d4 = cross(ax, ay, bx, by, qx1, qy1), cross(ax, ay, bx, by, qx2, qy2)
+    crossing = (d1 * d2 < 0) & (d3 * d4 < 0)
+    d = np.minimum(
+        np.minimum(
+            _point_edge_distance(ax, ay, qx1, qy1, qx2, qy2),
+            _point_edge_distance(bx, by, qx1, qy1, qx2, qy2),
+        ),
+        np.minimum(
+            _point_edge_distance(qx1, qy1, ax, ay, bx, by),
+            _point_edge_distance(qx2, qy2, ax, ay, bx, by),
+        ),
+    )
+    d = np.where(crossing, 0.0, d).min(axis=(1, 2))
+    # A segment whose start lies in the footprint: touching (an endpoint on the boundary
+    # has d = 0 already).
+    return np.where(_inside(qx1, qy1, cx, cy).any(axis=1), 0.0, d)
+
+
 @dataclass(frozen=True)
 class FootprintGuard:
     half_length: float = 0.55  # [m]
@@ -99,14 +138,32 @@ class FootprintGuard:
 
     def clearance(self, pose: Pose2D, segments: FloatArray, people: FloatArray) -> float:
         """Smallest gap from the footprint at ``pose`` to segments and people's discs [m]."""
+
+        def seg_gap(shrink: float) -> float:
+            poly = footprint_polygon(
+                pose.x,
+                pose.y,
+                pose.theta,
+                2 * (self.half_length - shrink),
+                2 * (self.half_width - shrink),
+            )
+            inside = point_polygon_distance(segments[:, 0, :], poly)
+            if (inside <= 0.0).any():
+                return 0.0
+            return float(_segments_distance(polygon_edges(poly), segments).min())
+
         poly = footprint_polygon(
             pose.x, pose.y, pose.theta, 2 * self.half_length, 2 * self.half_width
         )
         best = math.inf
         if len(segments):
-            d = _segments_distance(polygon_edges(poly), segments).min()
-            inside = point_polygon_distance(segments[:, 0, :], poly)
-            best = 0.0 if (inside <= 0.0).any() else float(d)
+            best = seg_gap(0.0)
+            if best <= 0.0:  # overlapping: how deep (see DEPTH_LEVELS)
+                best = -DEPTH_LEVELS[-1]
+                for level in DEPTH_LEVELS:
+                    g = seg_gap(level)
+                    if g > 0.0:
+                        best = max(best, g - level)
         if len(people):
             best = min(
                 best, float((point_polygon_distance(people, poly) - self.person_radius).min())
@@ -123,29 +180,19 @@ class FootprintGuard:
         bx, by = cx[:, NEXT_CORNER][:, :, None], cy[:, NEXT_CORNER][:, :, None]
         if len(segments):
             s = np.asarray(segments, dtype=np.float64)
-            qx1, qy1, qx2, qy2 = s[:, 0, 0], s[:, 0, 1], s[:, 1, 0], s[:, 1, 1]
-
-            def cross(ox: FloatArray, oy: FloatArray, ux: FloatArray, uy: FloatArray,
-                      vx: FloatArray, vy: FloatArray) -> FloatArray:  # fmt: skip
-                return (ux - ox) * (vy - oy) - (uy - oy) * (vx - ox)
-
-            d1, d2 = cross(qx1, qy1, qx2, qy2, ax, ay), cross(qx1, qy1, qx2, qy2, bx, by)
-            d3, d4 = cross(ax, ay, bx, by, qx1, qy1), cross(ax, ay, bx, by, qx2, qy2)
-            crossing = (d1 * d2 < 0) & (d3 * d4 < 0)
-            d = np.minimum(
-                np.minimum(
-                    _point_edge_distance(ax, ay, qx1, qy1, qx2, qy2),
-                    _point_edge_distance(bx, by, qx1, qy1, qx2, qy2),
-                ),
-                np.minimum(
-                    _point_edge_distance(qx1, qy1, ax, ay, bx, by),
-                    _point_edge_distance(qx2, qy2, ax, ay, bx, by),
-                ),
-            )
-            d = np.where(crossing, 0.0, d).min(axis=(1, 2))
-            # A segment whose start lies in the footprint: touching (an endpoint on the
-            # boundary has d = 0 already).
-            best = np.where(_inside(qx1, qy1, cx, cy).any(axis=1), 0.0, d)
+            best = _segment_gaps(cx, cy, s)
+            touching = np.flatnonzero(best <= 0.0)
+            if len(touching):  # overlapping: how deep (see DEPTH_LEVELS)
+                depth = np.full(len(touching), -DEPTH_LEVELS[-1])
+                for level in DEPTH_LEVELS:
+                    g = _segment_gaps(
+                        *_footprints(
+                            poses[touching], self.half_length - level, self.half_width - level
+                        ),
+                        s,
+                    )
+                    depth = np.where(g > 0.0, np.maximum(depth, g - level), depth)
+                best[touching] = depth
         if len(people):
             pp = np.asarray(people, dtype=np.float64)
             px, py = pp[:, 0][None, :, None], pp[:, 1][None, :, None]

@@ -158,3 +158,21 @@ def test_robot_state_from_odometry():
     s = RobotState.from_odometry(Pose2D(1.0, 2.0, math.pi / 2), (0.5, 0.2))
     np.testing.assert_allclose(s.velocity, [0.0, 0.5], atol=1e-12)
     assert s.forward_speed == pytest.approx(0.5) and s.yaw_rate == 0.2
+
+
+def test_backs_away_from_someone_standing_too_close_ahead():
+    # A person 0.8 m ahead of the centre is inside ORCA's reach of the 0.55 m nose: ORCA
+    # asks to move straight back. The robot reverses (the guard clears it) instead of
+    # trying to turn round where its corners cannot swing.
+    path = np.array([[0.0, 0.0], [10.0, 0.0]])
+
+    def people_at(t):
+        return [person(1, (0.8, 0.02))]
+
+    pose, log = drive(OrcaController(), path, steps=20, people_at=people_at)
+    assert log[0][1].command.v < 0.0 and log[0][1].status == "following"
+    assert pose.x < -0.04
+    turning, tlog = drive(
+        OrcaController(OrcaOptions(reverse_threshold=0.0)), path, steps=20, people_at=people_at
+    )
+    assert tlog[0][1].status == "rotating" and turning.x == 0.0

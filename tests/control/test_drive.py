@@ -64,3 +64,20 @@ def test_holonomic_command_respects_the_limits(vel, heading, current):
 def test_holonomic_moves_sideways():
     cmd = to_holonomic(np.array([0.0, 0.5]), 0.0, (0.0, 0.45, 0.0), LIMITS, dt=DT)
     assert abs(cmd.v) < 1e-12 and cmd.vy == 0.5
+
+
+def test_backs_up_along_a_velocity_behind_it():
+    # ORCA backing away from someone ahead: nearly straight behind the heading.
+    vel = 0.25 * np.array([math.cos(math.pi - 0.2), math.sin(math.pi - 0.2)])
+    cmd, rotating = to_unicycle(vel, 0.0, (0.0, 0.0), LIMITS, dt=DT, reverse_threshold=0.6)
+    assert not rotating
+    assert cmd.v == pytest.approx(-0.1)  # reversing, within the acceleration limit
+    assert cmd.w == pytest.approx(-0.2)  # the back turns towards the velocity (gain 2 x 0.2)
+    cmd, _ = to_unicycle(vel, 0.0, (-0.3, 0.0), LIMITS, dt=DT, reverse_threshold=0.6)
+    assert cmd.v == pytest.approx(0.25 * math.cos(math.pi - 0.2))  # its heading component
+    # Without the threshold, or further off the back, the robot turns round in place.
+    cmd, rotating = to_unicycle(vel, 0.0, (0.0, 0.0), LIMITS, dt=DT)
+    assert rotating and cmd.v == 0.0
+    side = 0.25 * np.array([math.cos(2.0), math.sin(2.0)])
+    cmd, rotating = to_unicycle(side, 0.0, (0.0, 0.0), LIMITS, dt=DT, reverse_threshold=0.6)
+    assert rotating and cmd.v == 0.0 and cmd.w > 0.0

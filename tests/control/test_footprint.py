@@ -101,10 +101,11 @@ def test_guard_stops_short_of_a_person():
 
 def test_batched_clearances_equal_the_clearance_of_each_pose():
     # The guard judges all roll-out poses in one pass; each value must be exactly the
-    # single-pose clearance (segments crossing, starting inside, people inside or not).
+    # single-pose clearance (segments crossing, starting inside, people inside or not;
+    # overlaps measured as a negative depth).
     guard = FootprintGuard()
     rng = np.random.default_rng(0)
-    seen_zero = seen_person = 0
+    seen_overlap = seen_person = 0
     for i in range(400):
         segs = rng.uniform(-1.5, 1.5, (int(rng.integers(0, 8)), 2, 2))
         if i % 4 == 0 and len(segs):
@@ -114,6 +115,40 @@ def test_batched_clearances_equal_the_clearance_of_each_pose():
         got = guard.clearances(poses, segs, people)
         want = [guard.clearance(Pose2D(*p), segs, people) for p in poses]
         np.testing.assert_array_equal(got, want)
-        seen_zero += int((got == 0.0).sum())
+        seen_overlap += int((got < 0.0).sum())
         seen_person += int(len(people) > 0 and not len(segs))
-    assert seen_zero > 0 and seen_person > 0
+    assert seen_overlap > 0 and seen_person > 0
+
+
+def test_overlap_with_an_outline_is_measured_and_may_not_deepen():
+    # A wall outline 0.1 m inside the front half of the footprint's left side (cell
+    # outlines lie beyond the points): the overlap has a depth, turning the nose further in
+    # deepens it and is refused, turning out of it and driving along it are allowed.
+    guard = FootprintGuard()
+    wall = np.array([[[0.2, 0.15], [3.0, 0.15]]])
+    nobody = np.zeros((0, 2))
+    pose = Pose2D(0.0, 0.0, 0.0)
+    now = guard.clearance(pose, wall, nobody)
+    assert -0.15 < now < -0.05
+    deeper = guard.clearance(Pose2D(0.0, 0.0, 0.2), wall, nobody)
+    assert deeper < now
+    cmd, weakened = guard.check(pose, VelocityCommand(0.0, 1.0), wall, nobody)
+    assert weakened and cmd.w == 0.0
+    assert not guard.check(pose, VelocityCommand(0.0, -1.0), wall, nobody)[1]
+    assert not guard.check(pose, VelocityCommand(0.5, 0.0), wall, nobody)[1]
+
+
+def test_the_controller_guard_keeps_the_safety_margin_from_people():
+    # Perceived positions are a few centimetres off: a left turn that swings the front
+    # corner to 5 cm of a perceived person's 0.2 m disc (the bare guard's 3 cm margin would
+    # allow it) is refused, as the guard keeps ORCA's 0.05 m safety margin from people too.
+    ctrl = OrcaController(OrcaOptions())
+    pose, turn, nothing = Pose2D(0.0, 0.0, 0.0), VelocityCommand(0.0, 1.0), np.zeros((0, 2, 2))
+    person = np.array([[0.45, 0.65]])
+    bare = FootprintGuard(person_radius=0.2)
+    rollout = np.array(bare._rollout(pose, turn))
+    assert 0.03 < bare.clearances(rollout, nothing, person).min() < 0.05
+    assert not bare.check(pose, turn, nothing, person)[1]
+    assert ctrl._guard.person_radius == 0.2 + 0.05
+    cmd, weakened = ctrl._guard.check(pose, turn, nothing, person)
+    assert weakened and cmd.w == 0.0

@@ -184,13 +184,15 @@ def test_head_on_pair_swaps_without_touching():
 
 
 def test_crossing_pair_passes_without_touching():
+    # 5 cm off the diagonal: an exactly mirror-symmetric crossing is a deadlock too, which
+    # one CPU's rounding breaks and another's does not
     agents = [
         dict(start=(-4.0, 0.0), goal=(4.0, 0.0), radius=0.4, speed=1.0),
-        dict(start=(0.0, -4.0), goal=(0.0, 4.0), radius=0.4, speed=1.0),
+        dict(start=(0.05, -4.0), goal=(0.05, 4.0), radius=0.4, speed=1.0),
     ]
     traj = simulate(agents, 150)
     assert min_separation(traj) >= 0.8 - 1e-6
-    np.testing.assert_allclose(traj[-1], [[4.0, 0.0], [0.0, 4.0]], atol=0.05)
+    np.testing.assert_allclose(traj[-1], [[4.0, 0.0], [0.05, 4.0]], atol=0.05)
 
 
 def test_agent_stays_on_its_side_of_a_wall():
