@@ -95,14 +95,16 @@ class FramePool:
         self._free = sys.getrefcount(probe[0])
 
     def take(self, rgb: np.ndarray, depth: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """A pair of images holding copies of ``rgb`` and ``depth``."""
+        """A pair of images holding copies of ``rgb`` (H, W, 3) and ``depth`` (H, W), or
+        (H, 1) for a depth that is the same along each row (written without reading a
+        whole image)."""
         for pair in self._pairs:
             # Referenced only by the pool's tuple: free.
             if sys.getrefcount(pair[0]) <= self._free and sys.getrefcount(pair[1]) <= self._free:
                 np.copyto(pair[0], rgb)
                 np.copyto(pair[1], depth)
                 return pair[0], pair[1]
-        fresh = (rgb.copy(), depth.copy())
+        fresh = (rgb.copy(), np.array(np.broadcast_to(depth, rgb.shape[:2])))
         if len(self._pairs) < self.size:
             self._pairs.append(fresh)
         return fresh[0], fresh[1]
@@ -121,6 +123,10 @@ class Renderer:
         floor_inv, self.background = self._background()
         with np.errstate(divide="ignore"):
             self.floor_depth = np.float32(1.0) / floor_inv  # inf above the horizon
+        # A level camera sees the floor at one depth along each row: a frame's depth image
+        # starts as that column, broadcast.
+        level = bool((self.floor_depth == self.floor_depth[:, :1]).all())
+        self._floor_start = self.floor_depth[:, :1].copy() if level else self.floor_depth
         self.panels = split_walls(scene, options.panel)
         self.panel_centres = self.panels.corners.mean(axis=1)
         self.props = [PropFigure(p) for p in scene.props]
@@ -216,7 +222,7 @@ class Renderer:
         # only when the ids run out (each frame's objects take ids after the last frame's).
         if self._next_id > 65535 - IDS_PER_FRAME:
             self._next_id = 1
-        frame = self._frames.take(self.background, self.floor_depth)
+        frame = self._frames.take(self.background, self._floor_start)
         canvas = Canvas(
             self.background,
             self.floor_depth,

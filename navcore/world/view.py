@@ -72,21 +72,15 @@ def clip_near(p_cam: FloatArray, near: float) -> FloatArray:
 def plane_coefficients(p_cam: FloatArray) -> tuple[float, float, float] | None:
     """Inverse-depth plane (a, b, c) of a planar polygon (K, 3) in the camera frame, or
     None when the camera sees it edge-on."""
-    return plane_coefficients_many(p_cam[None])[0]
-
-
-def plane_coefficients_many(p_cam: FloatArray) -> list[tuple[float, float, float] | None]:
-    """``plane_coefficients`` of each of several planar polygons (N, K, 3), in one pass."""
-    (x0, y0, z0), (x1, y1, z1), (x2, y2, z2) = p_cam[:, :3].transpose(1, 2, 0)
+    (x0, y0, z0), (x1, y1, z1), (x2, y2, z2) = p_cam[0], p_cam[1], p_cam[2]
     ux, uy, uz = x1 - x0, y1 - y0, z1 - z0
     vx, vy, vz = x2 - x0, y2 - y0, z2 - z0
     nx, ny, nz = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx
     d = nx * x0 + ny * y0 + nz * z0
-    norm = np.sqrt(nx * nx + ny * ny + nz * nz)
-    edge_on = ((norm < 1e-12) | (np.abs(d) < 1e-7 * norm)).tolist()
-    with np.errstate(divide="ignore", invalid="ignore"):
-        abc = (np.array([nx, ny, nz]) / d).T.tolist()
-    return [None if e else (a, b, c) for e, (a, b, c) in zip(edge_on, abc, strict=True)]
+    norm = math.sqrt(nx * nx + ny * ny + nz * nz)
+    if norm < 1e-12 or abs(d) < 1e-7 * norm:
+        return None
+    return (float(nx / d), float(ny / d), float(nz / d))
 
 
 def draw_face(

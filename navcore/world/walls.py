@@ -24,7 +24,7 @@ import numpy as np
 from navcore.types import FloatArray
 from navcore.world.canvas import SCALE, SHIFT, Canvas, Color
 from navcore.world.scene import Scene
-from navcore.world.view import FOG, LIGHT, View, clip_near, plane_coefficients_many
+from navcore.world.view import FOG, LIGHT, View, clip_near, plane_coefficients
 
 if TYPE_CHECKING:
     from navcore.world.render import CameraOptions
@@ -38,6 +38,7 @@ N_STRIPS = 4
 """per panel: skirting or bottom frame, top frame, mullion, streak"""
 MERGED_STRIPS = 2
 """the first strips run along the wall and merge across a run of panels"""
+_CORNERS = np.arange(4)
 
 
 @dataclass(frozen=True)
@@ -211,16 +212,12 @@ class WallFrame:
         self.box: dict[int, Box] = dict(zip(ids, boxes, strict=True))  # type: ignore[arg-type]
         self.glass, self.wall, self.strip_on = P.lists
         self.n_panels = n_p
-        # One id per wall: its panels share the wall's plane (that of its first in view).
-        walls = P.wall[idx]
-        first = idx[np.flatnonzero(np.diff(walls, prepend=-1))]
-        planes = plane_coefficients_many(pc[: 4 * n_p].reshape(n_p, 4, 3)[first])
-        self.wall_plane: dict[int, tuple[float, float, float] | None] = dict(
-            zip(P.wall[first].tolist(), planes, strict=True)
-        )
-
-    def _corner(self, panel: int, k: int) -> int:
-        return 4 * panel + k
+        # One id per wall: its panels share the wall's plane.
+        self.wall_plane: dict[int, tuple[float, float, float] | None] = {}
+        for i in ids:
+            w = self.wall[i]
+            if w not in self.wall_plane:
+                self.wall_plane[w] = plane_coefficients(pc[4 * i : 4 * i + 4])
 
     def _strip_point(self, panel: int, s: int, k: int) -> int:
         return 4 * self.n_panels + (panel * N_STRIPS + s) * 4 + k
@@ -253,66 +250,79 @@ class WallFrame:
 
     def draw_group(self, canvas: Canvas, panels: Sequence[int], options: CameraOptions) -> None:
         """Paint panels of one wall (all in view), merged into runs of adjacent panels."""
-        w = self.wall[panels[0]]
+        first = panels[0]
+        w = self.wall[first]
         plane = self.wall_plane.get(w)
         if plane is None:
             return
         oid = self._oid.get(w)
         if oid is None:
             oid = self._oid[w] = canvas.new_id(plane)
-        # Runs of adjacent panels, cut where the fog has changed the colour by a few levels
-        # (a run is painted in the colour of its middle panel).
+        # Runs (first, last panel) of adjacent panels, cut where the fog has changed the
+        # colour by a few levels from the run's first (a run is painted in the colour of its
+        # middle panel).
         order = sorted(panels)
-        col = self.color
-        step = 8 if self.glass[panels[0]] else 3  # colour steps show less through glass
-        runs: list[list[int]] = [[order[0]]]
+        col, box = self.color, self.box
+        step = 8 if self.glass[first] else 3  # colour steps show less through glass
+        runs: list[tuple[int, int]] = []
+        i = j = order[0]
+        c0 = col[i]
         for p in order[1:]:
-            c0, c1 = col[runs[-1][0]], col[p]
-            same = max(abs(c0[0] - c1[0]), abs(c0[1] - c1[1]), abs(c0[2] - c1[2])) <= step
-            if p == runs[-1][-1] + 1 and same:
-                runs[-1].append(p)
+            c1 = col[p]
+            if (
+                p == j + 1
+                and max(abs(c0[0] - c1[0]), abs(c0[1] - c1[1]), abs(c0[2] - c1[2])) <= step
+            ):
+                j = p
             else:
-                runs.append([p])
-        first = panels[0]
+                runs.append((i, j))
+                i = j = p
+                c0 = c1
+        runs.append((i, j))
         alpha = options.glass_alpha if self.glass[first] else None
-        c, sp = self._corner, self._strip_point
         quads: list[tuple[list[int], Color]] = []
-        strips: list[tuple[list[list[int]], Color]] = []
-        on = self.strip_on[first]  # the same strips on every panel of a wall
-        for run in runs:
-            i, j = run[0], run[-1]
-            middle = run[len(run) // 2]
-            color, strip_color = col[middle], self.strip_color[middle]
-            b = [self.box[p] for p in run]
-            canvas.grow(
-                oid,
-                min(q[0] for q in b),
-                min(q[1] for q in b),
-                max(q[2] for q in b),
-                max(q[3] for q in b),
-            )
-            quads.append(([c(i, 0), c(j, 1), c(j, 2), c(i, 3)], color))
-            # Strips that do not overlap go in one fill: the merged ones (along the bottom
-            # and the top), then each kind of per-panel strip.
-            along = [[sp(i, s, 0), sp(j, s, 1), sp(j, s, 2), sp(i, s, 3)]
-                     for s in range(MERGED_STRIPS) if on[s]]  # fmt: skip
-            if along:
-                strips.append((along, strip_color[0]))
-            for s in range(MERGED_STRIPS, N_STRIPS):
-                if on[s]:
-                    strips.append(
-                        ([[sp(p, s, 0), sp(p, s, 1), sp(p, s, 2), sp(p, s, 3)] for p in run],
-                         strip_color[s])
-                    )  # fmt: skip
+        for i, j in runs:
+            x0, y0, x1, y1 = box[i]
+            for p in range(i + 1, j + 1):
+                q = box[p]
+                x0, y0, x1, y1 = min(x0, q[0]), min(y0, q[1]), max(x1, q[2]), max(y1, q[3])
+            canvas.grow(oid, x0, y0, x1, y1)
+            quads.append(([4 * i, 4 * j + 1, 4 * j + 2, 4 * i + 3], col[(i + j + 1) // 2]))
         if alpha is not None and len(quads) > 1 and all(self.front[q] for q, _ in quads for q in q):
             # Glass: every run tinted in one blend over their common box.
             canvas.blend_many([self.fix[q] for q, _ in quads], [k for _, k in quads], alpha, oid)
         else:
             for q, color in quads:
                 self._fill(canvas, q, color, oid, alpha)
-        front = self.all_front or all(self.panel_front[p] for p in panels)
-        for polys, color in strips:
-            self._fill_many(canvas, polys, color, front)
+        # Strips that do not overlap go in one fill: the merged ones (along the bottom and
+        # the top), then each kind of per-panel strip.
+        on = self.strip_on[first]  # the same strips on every panel of a wall
+        along = [s for s in range(MERGED_STRIPS) if on[s]]
+        along_col = np.array(along)[:, None]
+        each = [s for s in range(MERGED_STRIPS, N_STRIPS) if on[s]]
+        if self.all_front or all(self.panel_front[p] for p in panels):
+            # Every point in front of the near plane: the fixed-point strips as they are.
+            fs = self.fix[4 * self.n_panels :].reshape(-1, N_STRIPS, 4, 2)
+            rgb, aa = canvas.rgb, cv2.LINE_AA
+            for i, j in runs:
+                strip_color = self.strip_color[(i + j + 1) // 2]
+                if along:
+                    ends = fs[np.array([[i, j, j, i]]), along_col, _CORNERS]
+                    cv2.fillPoly(rgb, list(ends), strip_color[0], aa, SHIFT)
+                for s in each:
+                    cv2.fillPoly(rgb, list(fs[i : j + 1, s]), strip_color[s], aa, SHIFT)
+            return
+        sp = self._strip_point
+        for i, j in runs:
+            strip_color = self.strip_color[(i + j + 1) // 2]
+            if along:
+                polys = [[sp(i, s, 0), sp(j, s, 1), sp(j, s, 2), sp(i, s, 3)] for s in along]
+                self._fill_many(canvas, polys, strip_color[0])
+            for s in each:
+                polys = [
+                    [sp(p, s, 0), sp(p, s, 1), sp(p, s, 2), sp(p, s, 3)] for p in range(i, j + 1)
+                ]
+                self._fill_many(canvas, polys, strip_color[s])
 
     def _fill_many(
         self, canvas: Canvas, polys: list[list[int]], color: Color, front: bool = False
