@@ -34,6 +34,7 @@ from navcore.types import PersonDetection, SensorFrame, TruePerson, wrap_angle
 FloatArray = npt.NDArray[np.floating[Any]]
 
 _ANGLES = np.linspace(0.0, 2.0 * math.pi, 24, endpoint=False)
+_COS, _SIN = np.cos(_ANGLES), np.sin(_ANGLES)
 
 
 @dataclass(frozen=True)
@@ -109,28 +110,34 @@ class SimDetector:
         # the head) transformed and projected in one pass; the values are those of doing it
         # person by person.
         n, k = len(people), len(_ANGLES)
-        chest = np.empty((n, 3))
+        px = np.array([p.position[0] for p in people], dtype=np.float64)
+        py = np.array([p.position[1] for p in people], dtype=np.float64)
+        radius = np.array([p.radius for p in people], dtype=np.float64)[:, None]
+        elevation = np.array([p.elevation for p in people], dtype=np.float64)
+        height = np.array([p.height for p in people], dtype=np.float64)
+        chest = np.stack([px, py, elevation + 0.55 * height], axis=1)
         body = np.empty((n, 2 * k, 3))
-        cos, sin = np.cos(_ANGLES), np.sin(_ANGLES)
-        for i, person in enumerate(people):
-            px, py = person.position[0], person.position[1]
-            chest[i] = (px, py, person.elevation + 0.55 * person.height)
-            body[i, :k, 0] = body[i, k:, 0] = px + person.radius * cos
-            body[i, :k, 1] = body[i, k:, 1] = py + person.radius * sin
-            body[i, :k, 2] = person.elevation
-            body[i, k:, 2] = person.elevation + person.height
-        depth_of = apply(T_camera_map, chest)[:, 2]
+        body[:, :k, 0] = body[:, k:, 0] = px[:, None] + radius * _COS
+        body[:, :k, 1] = body[:, k:, 1] = py[:, None] + radius * _SIN
+        body[:, :k, 2] = elevation[:, None]
+        body[:, k:, 2] = (elevation + height)[:, None]
+        depth_of = apply(T_camera_map, chest)[:, 2].tolist()
         uv_all, front_all = camera.project_unclipped(apply(T_camera_map, body.reshape(-1, 3)))
         uv_all = uv_all.reshape(n, 2 * k, 2)
-        front_all = front_all.reshape(n, 2 * k)
+        in_front = front_all.reshape(n, 2 * k).all(axis=1).tolist()
+        # Each body's box (min and max over its outline); rows behind the camera hold NaN
+        # and are skipped below.
+        lo, hi = uv_all.min(axis=1).tolist(), uv_all.max(axis=1).tolist()
+        w, h = float(camera.width), float(camera.height)
         for i, person in enumerate(people):
             if depth_of[i] > o.max_range:
                 continue
-            if not front_all[i].all():  # partly behind the camera: too close to box
+            if not in_front[i]:  # partly behind the camera: too close to box
                 continue
-            uv = uv_all[i]
-            full = np.array([uv[:, 0].min(), uv[:, 1].min(), uv[:, 0].max(), uv[:, 1].max()])
-            cut = np.clip(full, 0.0, [camera.width, camera.height, camera.width, camera.height])
+            full = [lo[i][0], lo[i][1], hi[i][0], hi[i][1]]
+            # np.clip(full, 0, [w, h, w, h]) on the four floats
+            cut = [min(max(full[0], 0.0), w), min(max(full[1], 0.0), h)]
+            cut += [min(max(full[2], 0.0), w), min(max(full[3], 0.0), h)]
             area = (full[2] - full[0]) * (full[3] - full[1])
             cut_area = max(cut[2] - cut[0], 0.0) * max(cut[3] - cut[1], 0.0)
             if (
@@ -139,14 +146,14 @@ class SimDetector:
                 or full[3] - full[1] < o.min_box_height
             ):
                 continue
-            projected.append((person, full, cut, float(depth_of[i])))
-        projected.sort(key=lambda item: item[3])  # nearest first
+            projected.append((person, np.array(cut), depth_of[i]))
+        projected.sort(key=lambda item: item[2])  # nearest first
         out = []
-        for i, (person, _full, cut, z) in enumerate(projected):
+        for i, (person, cut, z) in enumerate(projected):
             if depth is not None:
                 box, vis = self._depth_visibility(cut, z, person.radius, depth)
             else:
-                nearer = [p[2] for p in projected[:i]]
+                nearer = [p[1] for p in projected[:i]]
                 box, vis = _geometric_visibility(cut, nearer)
             if vis >= o.min_visible and box[3] - box[1] >= o.min_box_height * 0.5:
                 out.append((person, box, vis))
@@ -163,7 +170,7 @@ class SimDetector:
         tol = radius + self.options.depth_tolerance
         mine = np.abs(patch - z) <= tol
         nearer = patch < z - tol
-        seen, hidden = int(mine.sum()), int(nearer.sum())
+        seen, hidden = int(np.count_nonzero(mine)), int(np.count_nonzero(nearer))
         if seen == 0:
             return cut, 0.0
         rows = np.flatnonzero(mine.any(axis=1))
@@ -193,12 +200,14 @@ class SimDetector:
             if rng.random() < o.miss_rate:
                 continue
             std = math.hypot(o.box_noise_px, o.box_noise_rel * (box[3] - box[1]))
-            b = box + rng.normal(0.0, std, 4)
-            b = np.array([min(b[0], b[2]), min(b[1], b[3]), max(b[0], b[2]), max(b[1], b[3])])
-            b = np.clip(b, 0.0, [w, h, w, h])
-            if b[2] - b[0] < 1.0 or b[3] - b[1] < 1.0:
+            x0, y0, x1, y1 = (box + rng.normal(0.0, std, 4)).tolist()
+            # sorted corners, then np.clip(b, 0, [w, h, w, h]), on Python floats
+            x0, x1 = min(max(min(x0, x1), 0.0), w), min(max(max(x0, x1), 0.0), w)
+            y0, y1 = min(max(min(y0, y1), 0.0), h), min(max(max(y0, y1), 0.0), h)
+            if x1 - x0 < 1.0 or y1 - y0 < 1.0:
                 continue
-            score = float(np.clip(rng.normal(o.score_mean, o.score_std), 0.05, 0.99))
+            b = np.array([x0, y0, x1, y1])
+            score = min(max(rng.normal(o.score_mean, o.score_std), 0.05), 0.99)
             score *= 0.5 + 0.5 * vis
             facing = facing_std = None
             if o.facing:

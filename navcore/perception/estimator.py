@@ -97,7 +97,8 @@ class SensorsEstimator:
             make_options(StateOptions, o.states, where="perception.sensors.states")
         )
         self._confirmed: set[int] = set()
-        self._T_map_camera: FloatArray | None = None
+        self._camera_pose: tuple[FloatArray, FloatArray] | None = None
+        """T_map_camera of the latest camera frame and its inverse"""
         self.last_detections: list[PersonDetection] = []
         """the detections of the latest camera frame (for display)"""
         self.last_tracks: list[TrackOutput] = []
@@ -107,7 +108,7 @@ class SensorsEstimator:
         self.tracker.reset()
         self.builder.reset()
         self._confirmed.clear()
-        self._T_map_camera = None
+        self._camera_pose = None
         self.last_detections = []
         self.last_tracks = []
         reset = getattr(self.detector, "reset", None)
@@ -125,6 +126,8 @@ class SensorsEstimator:
         boxes = np.array([d.box for d in dets], dtype=np.float64).reshape(-1, 4)
         scores = np.array([d.score for d in dets], dtype=np.float64)
         T_map_robot = frame.odom.matrix4()
+        T_map_camera = T_map_robot @ camera.T_robot_camera
+        T_camera_map = invert_transform(T_map_camera)
         predicted = {
             tid: hist.predict(frame.stamp)
             for tid, hist in self.builder.tracks.items()
@@ -136,17 +139,16 @@ class SensorsEstimator:
             camera,
             boxes,
             T_map_robot,
-            prior_depth=self._prior_depth(boxes, predicted, camera, T_map_robot),
+            prior_depth=self._prior_depth(boxes, predicted, camera, T_camera_map),
         )
-        T_map_camera = T_map_robot @ camera.T_robot_camera
         matched = self.tracker.update(
             boxes,
             scores,
             det_xy=reg.p_map[:, :2],
             track_xy={tid: p[:2] for tid, (p, _) in predicted.items()},
-            camera_motion=self._camera_motion(camera, T_map_camera),
+            camera_motion=self._camera_motion(camera, T_camera_map),
         )
-        self._T_map_camera = T_map_camera
+        self._camera_pose = (T_map_camera, T_camera_map)
         matched = self._reidentify(matched, reg.ok, reg.p_map[:, :2], predicted)
         self.last_tracks = matched
         live = self.tracker.live_ids
@@ -190,16 +192,17 @@ class SensorsEstimator:
         return out
 
     def _camera_motion(
-        self, camera: CameraModel, T_map_camera: FloatArray
+        self, camera: CameraModel, T_camera_map: FloatArray
     ) -> dict[int, tuple[float, float, float]]:
         """Image shift and scale of each track's box caused by the camera's own motion
         since the last camera frame (odometry), treating the person as still: their last
         registered position, or the box centre's ray at ``cmc_depth`` for tracks without
-        one, is projected with the old and the new camera pose."""
-        prev = self._T_map_camera
+        one, is projected with the old and the new camera pose (``T_camera_map``: the new
+        one's inverse)."""
         tracks = self.tracker.tracks
-        if prev is None or not tracks:
+        if self._camera_pose is None or not tracks:
             return {}
+        T_map_prev, prev = self._camera_pose
         anchors = np.empty((len(tracks), 3))
         for i, t in enumerate(tracks):
             hist = self.builder.tracks.get(t.track_id)
@@ -208,25 +211,25 @@ class SensorsEstimator:
             else:
                 ray = camera.backproject(t.mean[None, :2])[0]
                 p_cam = ray * (self.options.cmc_depth / max(ray[2], 1e-6))
-                anchors[i] = transform_points(prev, p_cam[None])[0]
-        p_old = transform_points(invert_transform(prev), anchors)
-        p_new = transform_points(invert_transform(T_map_camera), anchors)
+                anchors[i] = transform_points(T_map_prev, p_cam[None])[0]
+        p_old = transform_points(prev, anchors)
+        p_new = transform_points(T_camera_map, anchors)
         uv_old, ok_old = camera.project_unclipped(p_old)
         uv_new, ok_new = camera.project_unclipped(p_new)
-        out = {}
-        for i, t in enumerate(tracks):
-            if ok_old[i] and ok_new[i]:
-                du, dv = uv_new[i] - uv_old[i]
-                scale = float(np.clip(p_old[i, 2] / p_new[i, 2], 0.5, 2.0))
-                out[t.track_id] = (float(du), float(dv), scale)
-        return out
+        shift = (uv_new - uv_old).tolist()
+        with np.errstate(divide="ignore", invalid="ignore"):  # rows behind are not used
+            scale = np.clip(p_old[:, 2] / p_new[:, 2], 0.5, 2.0).tolist()
+        ok = (ok_old & ok_new).tolist()
+        return {
+            t.track_id: (shift[i][0], shift[i][1], scale[i]) for i, t in enumerate(tracks) if ok[i]
+        }
 
     def _prior_depth(
         self,
         boxes: FloatArray,
         predicted: dict[int, tuple[FloatArray, float]],
         camera: CameraModel,
-        T_map_robot: FloatArray,
+        T_camera_map: FloatArray,
     ) -> FloatArray:
         """(M,) a prior body-surface depth along the optical axis for each box [m]: that of
         the track whose predicted position projects inside the box's columns, nearest its
@@ -235,8 +238,7 @@ class SensorsEstimator:
         if not predicted or not len(boxes):
             return prior
         p_map = np.array([p for p, _ in predicted.values()])
-        T_cam_map = invert_transform(T_map_robot @ camera.T_robot_camera)
-        p_cam = transform_points(T_cam_map, p_map)
+        p_cam = transform_points(T_camera_map, p_map)
         uv, front = camera.project_unclipped(p_cam)
         z = p_cam[:, 2]
         if not front.any():
