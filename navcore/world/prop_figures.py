@@ -419,15 +419,14 @@ class FaceBatch:
         self.front = (np.einsum("ij,ij->i", self.normals, to_cam) > 0).tolist()
         pc = view.to_cam(self.corners)  # (F, 4, 3)
         z = pc[..., 2]
-        cam, near = view.cam, view.near
-        zs = np.maximum(z, near)
-        u, v = cam.fx * pc[..., 0] / zs + cam.cx, cam.fy * pc[..., 1] / zs + cam.cy
-        self.fix = np.round(np.clip(np.stack([u, v], axis=-1), -1e5, 1e5) * SCALE).astype(np.int32)
-        box = np.stack([u.min(axis=1), v.min(axis=1), u.max(axis=1), v.max(axis=1)], axis=1)
-        self.box = box.tolist()
+        zs = np.maximum(z, view.near)
+        uv = pc[..., :2] * view.f / zs[..., None] + view.c
+        self.fix = np.rint(np.minimum(np.maximum(uv, -1e5), 1e5) * SCALE).astype(np.int32)
+        self.box = np.concatenate([uv.min(axis=1), uv.max(axis=1)], axis=1).tolist()
         dist = np.sqrt(np.einsum("ij,ij->i", to_cam, to_cam))
         f = (1.0 - np.exp(-dist / view.fog))[:, None] if view.fog > 0 else np.zeros((self.n, 1))
-        self.colors = np.clip(self.lit_color * (1.0 - f) + FOG * f, 0, 255).astype(int).tolist()
+        colors = np.minimum(np.maximum(self.lit_color * (1.0 - f) + FOG * f, 0), 255)
+        self.colors = colors.astype(int).tolist()
         self.zmin, self.zmax = z.min(axis=1).tolist(), z.max(axis=1).tolist()
         self.pc = pc
 

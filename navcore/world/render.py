@@ -202,11 +202,10 @@ class Renderer:
         pc = view.to_cam(self.prop_points)  # (8 K + K, 3): hull corners, then anchors
         dist = np.sqrt(np.einsum("ij,ij->i", pc[8 * k :], pc[8 * k :])).tolist()
         cam = view.cam
-        z = pc[: 8 * k, 2].reshape(k, 8)
-        zs = np.maximum(z, view.near)
-        u = cam.fx * pc[: 8 * k, 0].reshape(k, 8) / zs + cam.cx
-        v = cam.fy * pc[: 8 * k, 1].reshape(k, 8) / zs + cam.cy
-        box = np.stack([u.min(axis=1), v.min(axis=1), u.max(axis=1), v.max(axis=1)], axis=1)
+        hull = pc[: 8 * k].reshape(k, 8, 3)
+        z = hull[..., 2]
+        uv = hull[..., :2] * view.f / np.maximum(z, view.near)[..., None] + view.c
+        box = np.concatenate([uv.min(axis=1), uv.max(axis=1)], axis=1)
         box[(z < view.near).any(axis=1)] = (0.0, 0.0, float(cam.width), float(cam.height))
         return [tuple(b) for b in box.tolist()], dist  # type: ignore[misc]
 

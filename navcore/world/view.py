@@ -72,7 +72,8 @@ def clip_near(p_cam: FloatArray, near: float) -> FloatArray:
 def plane_coefficients(p_cam: FloatArray) -> tuple[float, float, float] | None:
     """Inverse-depth plane (a, b, c) of a planar polygon (K, 3) in the camera frame, or
     None when the camera sees it edge-on."""
-    (x0, y0, z0), (x1, y1, z1), (x2, y2, z2) = p_cam[0], p_cam[1], p_cam[2]
+    # In Python floats: a few dozen operations on numpy scalars cost several times more.
+    (x0, y0, z0), (x1, y1, z1), (x2, y2, z2) = np.asarray(p_cam)[:3].tolist()
     ux, uy, uz = x1 - x0, y1 - y0, z1 - z0
     vx, vy, vz = x2 - x0, y2 - y0, z2 - z0
     nx, ny, nz = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx
@@ -80,7 +81,7 @@ def plane_coefficients(p_cam: FloatArray) -> tuple[float, float, float] | None:
     norm = math.sqrt(nx * nx + ny * ny + nz * nz)
     if norm < 1e-12 or abs(d) < 1e-7 * norm:
         return None
-    return (float(nx / d), float(ny / d), float(nz / d))
+    return (nx / d, ny / d, nz / d)
 
 
 def draw_face(
