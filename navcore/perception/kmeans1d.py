@@ -23,6 +23,10 @@ import numpy.typing as npt
 FloatArray = npt.NDArray[np.floating[Any]]
 IntArray = npt.NDArray[np.int64]
 
+_FEW = 3
+"""``kmeans_1d_many`` sets up this many arrays or fewer one by one (the padded set-up's
+array calls cost more than it saves for a few boxes)"""
+
 
 @dataclass(frozen=True)
 class KMeans1D:
@@ -163,10 +167,12 @@ def kmeans_1d_many(xs: Sequence[FloatArray], k: int = 3, *, max_iter: int = 100)
     """``[kmeans_1d(x, k, max_iter=max_iter) for x in xs]``, the same results to the bit,
     with the set-up (sort, running sums, widest gaps) done for all the arrays at once in
     one padded (B, n_max) array: the depths of all the person boxes of a frame. Arrays with
-    fewer than ``k`` values (or k < 2) go through ``kmeans_1d``.
+    fewer than ``k`` values (or k < 2), and up to ``_FEW`` arrays, go through ``kmeans_1d``.
     """
     k = int(k)
     vals = [np.asarray(x, dtype=np.float64).reshape(-1) for x in xs]
+    if len(vals) <= _FEW:
+        return [kmeans_1d(v, k, max_iter=max_iter) for v in vals]
     out: list[KMeans1D | None] = [None] * len(vals)
     batch = [i for i, v in enumerate(vals) if len(v) >= k] if k >= 2 else []
     if len(batch) < len(vals):
@@ -219,12 +225,23 @@ def merge_close(result: KMeans1D, min_gap: float) -> tuple[IntArray, FloatArray,
     Returns (k,) the merged group of each original cluster, (m,) merged centres
     (count-weighted) and (m,) merged counts.
     """
-    group = np.zeros(len(result.centers), dtype=np.int64)
+    group, out_c, out_n = merge_close_lists(result, min_gap)
+    return (
+        np.asarray(group, dtype=np.int64),
+        np.asarray(out_c),
+        np.asarray(out_n, dtype=np.int64),
+    )
+
+
+def merge_close_lists(result: KMeans1D, min_gap: float) -> tuple[list[int], list[float], list[int]]:
+    """``merge_close`` as Python lists (the same values), for callers that go on with
+    scalar code."""
+    group: list[int] = []
     out_c: list[float] = []
     out_n: list[int] = []
     # Python floats and ints (the same values as the array elements, faster to loop on).
     centers, counts = np.asarray(result.centers).tolist(), np.asarray(result.counts).tolist()
-    for i, (c, m) in enumerate(zip(centers, counts, strict=True)):
+    for c, m in zip(centers, counts, strict=True):
         if out_c and (m == 0 or c - out_c[-1] < min_gap):
             total = out_n[-1] + int(m)
             if total:
@@ -233,5 +250,5 @@ def merge_close(result: KMeans1D, min_gap: float) -> tuple[IntArray, FloatArray,
         else:
             out_c.append(float(c))
             out_n.append(int(m))
-        group[i] = len(out_c) - 1
-    return group, np.asarray(out_c), np.asarray(out_n, dtype=np.int64)
+        group.append(len(out_c) - 1)
+    return group, out_c, out_n

@@ -39,7 +39,7 @@ import numpy.typing as npt
 
 from navcore.perception.boxes import as_boxes, shrink_boxes
 from navcore.perception.camera import CameraModel, T_camera_lidar, transform_points
-from navcore.perception.kmeans1d import KMeans1D, kmeans_1d, kmeans_1d_many, merge_close
+from navcore.perception.kmeans1d import KMeans1D, kmeans_1d, kmeans_1d_many, merge_close_lists
 
 FloatArray = npt.NDArray[np.floating[Any]]
 BoolArray = npt.NDArray[np.bool_]
@@ -140,27 +140,30 @@ def _dominant_many(
 def _pick(
     d: FloatArray, km: KMeans1D, o: RegistrationOptions, prior: float
 ) -> tuple[BoolArray, float]:
-    group, centers, counts = merge_close(km, o.merge_gap)
-    best = int(np.argmax(counts))  # argmax returns the nearest one on ties
+    # On Python lists (the same values and choices as argmax / argmin on the arrays: the
+    # first of equal ones, the nearest cluster on ties).
+    group, centers, counts = merge_close_lists(km, o.merge_gap)
+    best = max(range(len(counts)), key=counts.__getitem__)
     if math.isfinite(prior):
-        gap = np.abs(centers - prior)
-        near = np.flatnonzero((counts >= o.min_points) & (gap <= o.prior_gate))
-        if near.size:
-            best = int(near[np.argmin(gap[near])])
+        gap = [abs(c - prior) for c in centers]
+        near = [
+            j for j in range(len(counts)) if counts[j] >= o.min_points and gap[j] <= o.prior_gate
+        ]
+        if near:
+            best = min(near, key=gap.__getitem__)
     # Members: labels (searchsorted on the increasing bounds, side "right") within the run
     # of clusters merged into ``best``; the same as group[km.labels(d)] == best.
-    g = group.tolist()
-    first, last = g.index(best), len(g) - 1 - g[::-1].index(best)
+    first, last = group.index(best), len(group) - 1 - group[::-1].index(best)
     d = np.asarray(d, dtype=np.float64)
-    if first > 0 and last < len(g) - 1:
+    if first > 0 and last < len(group) - 1:
         members = (d >= km.bounds[first - 1]) & (d < km.bounds[last])
     elif first > 0:
         members = d >= km.bounds[first - 1]
-    elif last < len(g) - 1:
+    elif last < len(group) - 1:
         members = d < km.bounds[last]
     else:
         members = np.ones(len(d), dtype=bool)
-    return members, float(centers[best])
+    return members, centers[best]
 
 
 def _column_bins(u: FloatArray, width: int) -> npt.NDArray[np.int16]:
@@ -185,12 +188,11 @@ def _points_in_boxes(uv: FloatArray, width: int, boxes: FloatArray) -> tuple[Int
     bad = np.isnan(b).any(axis=1)  # a NaN side holds no pixel
     edges = _column_bins(np.where(bad[:, None], 0.0, b[:, [0, 2]]), width).astype(np.int64)
     bins = _column_bins(uv[:, 0], width)
-    # The bins covered by at least one box: +1 where a box's run starts, -1 after it ends.
-    step = np.zeros(2002, dtype=np.int64)
-    good = ~bad & (edges[:, 1] >= edges[:, 0])
-    np.add.at(step, edges[good, 0], 1)
-    np.add.at(step, edges[good, 1] + 1, -1)
-    keep = np.flatnonzero(np.cumsum(step)[bins] > 0)
+    # The bins covered by at least one box (a slice per box: a frame has a few boxes).
+    covered = np.zeros(2001, dtype=bool)
+    for first, last in edges[~bad].tolist():
+        covered[first : last + 1] = True
+    keep = np.flatnonzero(covered[bins])
     kept = bins[keep]
     order = keep[np.argsort(kept, kind="stable")]
     sorted_bins = bins[order]
@@ -206,10 +208,19 @@ def _points_in_boxes(uv: FloatArray, width: int, boxes: FloatArray) -> tuple[Int
 
 
 class DepthRegistrar:
-    """Registers LiDAR depth to person boxes (stateless)."""
+    """Registers LiDAR depth to person boxes (stateless, but for a cached transform)."""
 
     def __init__(self, options: RegistrationOptions | None = None) -> None:
         self.options = options or RegistrationOptions()
+        self._T_cl: tuple[bytes, FloatArray] | None = None
+
+    def _camera_lidar(self, camera: CameraModel, T_robot_lidar: FloatArray) -> FloatArray:
+        """``T_camera_lidar``, kept while the camera and LiDAR mountings stay the same (they
+        are fixed on a robot)."""
+        key = np.asarray(camera.T_robot_camera).tobytes() + T_robot_lidar.tobytes()
+        if self._T_cl is None or self._T_cl[0] != key:
+            self._T_cl = (key, T_camera_lidar(camera, T_robot_lidar))
+        return self._T_cl[1]
 
     def extend_cut_boxes(self, boxes: FloatArray, camera: CameraModel) -> FloatArray:
         """Boxes touching the left or right image edge, widened past it to the width their
@@ -257,7 +268,7 @@ class DepthRegistrar:
                 z_robot = p_l[:, 2] + T_rl[2, 3]  # a level LiDAR: the same values, cheaper
             else:
                 z_robot = p_l @ T_rl[2, :3] + T_rl[2, 3]
-            T_cl = T_camera_lidar(camera, T_rl)
+            T_cl = self._camera_lidar(camera, T_rl)
             z_row = p_l @ T_cl[2, :3]
             plausible = (
                 (z_robot >= o.min_height)

@@ -21,6 +21,7 @@ one position). Here, per track id:
 from __future__ import annotations
 
 import math
+from bisect import bisect_left
 from collections import deque
 from dataclasses import dataclass, field
 from typing import Any
@@ -214,7 +215,7 @@ class TrackHistory:
     def predict(self, now: float, max_extrapolation: float = 1.0) -> tuple[FloatArray, float]:
         """(3,) predicted position at ``now`` [m] (constant velocity, extrapolated at most
         ``max_extrapolation`` seconds) and the time since the latest observation [s]."""
-        pos, vel, _, _ = self.fit()
+        pos, vel, _, _ = self._cached("fit", self._compute_fit)  # read only
         age = max(now - self.stamps[-1], 0.0)
         out = pos.copy()
         out[:2] += vel * min(age, max_extrapolation)
@@ -229,17 +230,21 @@ class TrackHistory:
         age = max(now - t_last, 0.0)
         if age > o.hold_time:
             return None
-        pos, vel, var_factor, dynamic = self.fit()
+        pos, vel, var_factor, dynamic = self._cached("fit", self._compute_fit)  # read only
         if not dynamic and age > o.hold_time_static:
             return None
         xy = pos[:2] + vel * age
         std = math.sqrt(o.measurement_std**2 * var_factor + (o.age_std_rate * age) ** 2)
         stamps, positions = self._arrays()
-        keep = stamps >= now - o.history_time
-        hist = positions[keep, :2]
-        hist_t = stamps[keep]
-        hist = np.concatenate([hist[:-1], xy[None]], axis=0) if len(hist) else xy[None]
-        hist_t = np.concatenate([hist_t[:-1], [now]]) if len(hist_t) else np.array([now])
+        # The stamps increase: those >= now - history_time are a suffix.
+        first = bisect_left(self.stamps, now - o.history_time)
+        if first < len(stamps):
+            hist = positions[first:, :2].copy()
+            hist[-1] = xy
+            hist_t = stamps[first:].copy()
+            hist_t[-1] = now
+        else:
+            hist, hist_t = xy[None], np.array([now])
         facing, facing_std = None, None
         if self.facing is not None:
             q = o.facing_process_std**2 * max(now - self.facing_stamp, 0.0)
