@@ -82,31 +82,37 @@ def _place_labels(
     hi = np.array([width - radius - 2.0, height - radius - 2.0])
     cell = float(max(radius, 1))
     gw, gh = int(width // cell) + 1, int(height // cell) + 1
+    top = np.array([gw - 1, gh - 1])
     near = np.zeros((gh, gw), dtype=np.uint64)
     if len(samples) <= 64:
         bits = np.zeros((gh, gw), dtype=np.uint64)
         for k, pts in enumerate(samples):
             if len(pts):
-                c = np.clip((pts // cell).astype(np.int64), 0, [gw - 1, gh - 1])
+                # np.clip(cells, 0, top) as two ufunc calls (the same cells)
+                c = np.minimum(np.maximum((pts // cell).astype(np.int64), 0), top)
                 bits[c[:, 1], c[:, 0]] |= np.uint64(1 << k)
+        # Grown by two cells each way: the OR over the 5 x 5 neighbourhood, as a row pass
+        # then a column pass (OR is associative: the same bits as the 25 shifted ORs).
         padded = np.pad(bits, 2)
+        rows = np.zeros((gh + 4, gw), dtype=np.uint64)
+        for dx in range(5):
+            rows |= padded[:, dx : dx + gw]
         for dy in range(5):
-            for dx in range(5):
-                near |= padded[dy : dy + gh, dx : dx + gw]
+            near |= rows[dy : dy + gh]
     placed: list[FloatArray] = []
     centres: list[FloatArray | None] = []
     for k, pts in enumerate(samples):
         if len(pts) == 0:
             centres.append(None)
             continue
-        spots = np.clip(pts[::-2], lo, hi)  # far end first, every radius px
+        spots = np.minimum(np.maximum(pts[::-2], lo), hi)  # far end first, every radius px
         if placed:
             d = spots[:, None, :] - np.array(placed)[None, :, :]
             dl = np.min(d[..., 0] ** 2 + d[..., 1] ** 2, axis=1)
         else:
             dl = np.full(len(spots), np.inf)
         free = dl >= (2 * radius + 2) ** 2
-        c = np.clip((spots // cell).astype(np.int64), 0, [gw - 1, gh - 1])
+        c = np.minimum(np.maximum((spots // cell).astype(np.int64), 0), top)
         others = np.uint64(~(1 << k) & ((1 << 64) - 1))
         clear = (near[c[:, 1], c[:, 0]] & others) == 0
         good = np.flatnonzero(free & clear)

@@ -224,10 +224,12 @@ class SocialSelector:
         if len(ref) < 2:
             return None
         segs = np.stack([ref[:-1], ref[1:]], axis=1)
-        mean = [
-            float(point_segment_distance(s.xy[s.s <= horizon], segs).min(axis=1).mean())
-            for s in samples
-        ]
+        # All candidates' samples against the path in one call (row by row the same
+        # distances), then each candidate's mean over its own run of rows.
+        heads = [s.xy[s.s <= horizon] for s in samples]
+        nearest = point_segment_distance(np.concatenate(heads), segs).min(axis=1)
+        ends = np.cumsum([len(h) for h in heads]).tolist()
+        mean = [float(nearest[e - len(h) : e].mean()) for h, e in zip(heads, ends, strict=True)]
         k = int(np.argmin(mean))
         return k if mean[k] < 0.5 else None
 
