@@ -38,7 +38,6 @@ N_STRIPS = 4
 """per panel: skirting or bottom frame, top frame, mullion, streak"""
 MERGED_STRIPS = 2
 """the first strips run along the wall and merge across a run of panels"""
-_CORNERS = np.arange(4)
 
 
 @dataclass(frozen=True)
@@ -76,9 +75,19 @@ class WallPanels:
         return np.where(self.glass[:, None], GLASS_COLOR, WALL_COLOR).astype(np.float64)
 
     @cached_property
-    def lists(self) -> tuple[list[bool], list[int], list[list[bool]]]:
-        """``glass``, ``wall`` and ``strip_on`` as lists (read item by item every frame)."""
-        return self.glass.tolist(), self.wall.tolist(), self.strip_on.tolist()
+    def strip_kinds(self) -> list[tuple[list[int], list[int]]]:
+        """Per panel: its strips that are on, those merged along a run and those drawn
+        panel by panel."""
+        return [
+            ([s for s in range(MERGED_STRIPS) if on[s]],
+             [s for s in range(MERGED_STRIPS, N_STRIPS) if on[s]])
+            for on in self.strip_on.tolist()
+        ]  # fmt: skip
+
+    @cached_property
+    def lists(self) -> tuple[list[bool], list[int]]:
+        """``glass`` and ``wall`` as lists (read item by item every frame)."""
+        return self.glass.tolist(), self.wall.tolist()
 
 
 def _strip(a: FloatArray, b: FloatArray, lo: FloatArray, hi: FloatArray) -> list[FloatArray]:
@@ -210,7 +219,7 @@ class WallFrame:
         boxes = [tuple(b) for b in box.tolist()]
         self.items = list(zip(dist.tolist(), ids, boxes, strict=True))
         self.box: dict[int, Box] = dict(zip(ids, boxes, strict=True))  # type: ignore[arg-type]
-        self.glass, self.wall, self.strip_on = P.lists
+        self.glass, self.wall = P.lists
         self.n_panels = n_p
         # One id per wall: its panels share the wall's plane.
         self.wall_plane: dict[int, tuple[float, float, float] | None] = {}
@@ -296,10 +305,8 @@ class WallFrame:
                 self._fill(canvas, q, color, oid, alpha)
         # Strips that do not overlap go in one fill: the merged ones (along the bottom and
         # the top), then each kind of per-panel strip.
-        on = self.strip_on[first]  # the same strips on every panel of a wall
-        along = [s for s in range(MERGED_STRIPS) if on[s]]
-        along_col = np.array(along)[:, None]
-        each = [s for s in range(MERGED_STRIPS, N_STRIPS) if on[s]]
+        along, each = self.panels.strip_kinds[first]  # the same on every panel of a wall
+        sp = self._strip_point
         if self.all_front or all(self.panel_front[p] for p in panels):
             # Every point in front of the near plane: the fixed-point strips as they are.
             fs = self.fix[4 * self.n_panels :].reshape(-1, N_STRIPS, 4, 2)
@@ -307,12 +314,11 @@ class WallFrame:
             for i, j in runs:
                 strip_color = self.strip_color[(i + j + 1) // 2]
                 if along:
-                    ends = fs[np.array([[i, j, j, i]]), along_col, _CORNERS]
-                    cv2.fillPoly(rgb, list(ends), strip_color[0], aa, SHIFT)
+                    ends = [[sp(i, s, 0), sp(j, s, 1), sp(j, s, 2), sp(i, s, 3)] for s in along]
+                    cv2.fillPoly(rgb, list(self.fix[ends]), strip_color[0], aa, SHIFT)
                 for s in each:
                     cv2.fillPoly(rgb, list(fs[i : j + 1, s]), strip_color[s], aa, SHIFT)
             return
-        sp = self._strip_point
         for i, j in runs:
             strip_color = self.strip_color[(i + j + 1) // 2]
             if along:
@@ -358,23 +364,32 @@ def paint_order(
     group when nothing painted since the group's place overlaps it on screen (then moving it
     earlier changes nothing), else it opens a new group."""
     slots: list[tuple[int, int | list[int]]] = []
-    groups: dict[int, list] = {}  # wall -> [panels, union of the boxes painted since]
-    for kind, ref, box, wall in entries:
-        own = None
+    # wall -> [panels, union of the boxes painted since (None: none yet), first entry not
+    # yet in that union]; the union is brought up to date only when the wall's next panel
+    # asks (the entries since its place that are not of its wall: those of its wall
+    # joined it or opened a group in its stead).
+    groups: dict[int, list] = {}
+    boxes: list[Box] = []
+    walls: list[int] = []
+    for e, (kind, ref, box, wall) in enumerate(entries):
         if wall >= 0:
             g = groups.get(wall)
+            if g is not None:
+                ub = g[1]
+                for k in range(g[2], e):
+                    if walls[k] != wall:
+                        b = boxes[k]
+                        ub = b if ub is None else (
+                            min(ub[0], b[0]), min(ub[1], b[1]), max(ub[2], b[2]), max(ub[3], b[3])
+                        )  # fmt: skip
+                g[1], g[2] = ub, e
             if g is not None and (g[1] is None or not overlaps(g[1], box)):
                 g[0].append(ref)
             else:
-                g = groups[wall] = [[ref], None]
+                g = groups[wall] = [[ref], None, e + 1]
                 slots.append((0, g[0]))
-            own = g
         else:
             slots.append((kind, ref))
-        for g in groups.values():
-            if g is not own:
-                ob = g[1]
-                g[1] = box if ob is None else (
-                    min(ob[0], box[0]), min(ob[1], box[1]), max(ob[2], box[2]), max(ob[3], box[3])
-                )  # fmt: skip
+        boxes.append(box)
+        walls.append(wall)
     return slots

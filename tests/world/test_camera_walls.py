@@ -1,5 +1,6 @@
-"""The camera's wall strips: the shortcut that skips the near-plane check paints what the
-checked path paints, also when a glass wall reaches behind the camera."""
+"""The camera's walls: the strips' shortcut that skips the near-plane check paints what the
+checked path paints, also when a glass wall reaches behind the camera; the painter's
+grouping of panels matches the plain pass that updates every group at every entry."""
 
 from __future__ import annotations
 
@@ -8,7 +9,7 @@ import pytest
 
 from navcore.types import Pose2D
 from navcore.world import Simulator
-from navcore.world.walls import WallFrame
+from navcore.world.walls import Box, WallFrame, overlaps, paint_order
 
 
 @pytest.mark.parametrize(
@@ -21,12 +22,55 @@ def test_wall_strips_in_front_paint_what_the_checked_path_paints(
     sim = Simulator("wiping-glass-wall", seed=0)
     people = list(sim.people.truth())
     fast = sim.renderer.render(pose, people)
-    checked = WallFrame._fill_many
+    init = WallFrame.__init__
 
-    def always_check(self, canvas, polys, color, front=False):  # type: ignore[no-untyped-def]
-        checked(self, canvas, polys, color, False)
+    def always_check(self, *args, **kwargs):  # type: ignore[no-untyped-def]
+        init(self, *args, **kwargs)
+        if self.items:  # no panel counts as wholly in front: every strip is checked
+            self.all_front = False
+            self.panel_front = [False] * self.n_panels
 
-    monkeypatch.setattr(WallFrame, "_fill_many", always_check)
+    monkeypatch.setattr(WallFrame, "__init__", always_check)
     slow = Simulator("wiping-glass-wall", seed=0).renderer.render(pose, people)
     assert np.array_equal(fast[0], slow[0])
     assert np.array_equal(fast[1], slow[1])
+
+
+def plain_paint_order(
+    entries: list[tuple[int, int, Box, int]],
+) -> list[tuple[int, int | list[int]]]:
+    """``paint_order`` as it was first written: every open group's union of the boxes
+    painted since its place grows at every entry."""
+    slots: list[tuple[int, int | list[int]]] = []
+    groups: dict[int, list] = {}
+    for kind, ref, box, wall in entries:
+        own = None
+        if wall >= 0:
+            g = groups.get(wall)
+            if g is not None and (g[1] is None or not overlaps(g[1], box)):
+                g[0].append(ref)
+            else:
+                g = groups[wall] = [[ref], None]
+                slots.append((0, g[0]))
+            own = g
+        else:
+            slots.append((kind, ref))
+        for g in groups.values():
+            if g is not own:
+                ob = g[1]
+                g[1] = box if ob is None else (
+                    min(ob[0], box[0]), min(ob[1], box[1]), max(ob[2], box[2]), max(ob[3], box[3])
+                )  # fmt: skip
+    return slots
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_paint_order_groups_panels_as_the_plain_pass(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    entries = []
+    for ref in range(int(rng.integers(1, 60))):
+        x, y = rng.uniform(0, 640), rng.uniform(0, 480)
+        box = (x, y, x + rng.uniform(1, 200), y + rng.uniform(1, 200))
+        wall = int(rng.integers(-1, 4))  # -1: a prop or a person
+        entries.append((0 if wall >= 0 else int(rng.integers(1, 3)), ref, box, wall))
+    assert paint_order(entries) == plain_paint_order(entries)
