@@ -172,8 +172,11 @@ def body_points(pose: FloatArray, act: Sequence[int]) -> FloatArray:
     and their activities' indices in ``_ACTIVITIES``."""
     n = len(pose)
     walking = pose[:, 5] * pose[:, 5] + pose[:, 6] * pose[:, 6] > 0.05 * 0.05
-    swing = np.where(walking, np.sin(pose[:, 7]), 0.0)
-    local = _LOCAL_TABLE[act] + swing[:, None, None] * _LOCAL_SWING[act]
+    local = _LOCAL_TABLE[act]
+    if walking.any():  # (adding no swing changes nothing)
+        local = (
+            local + np.where(walking, np.sin(pose[:, 7]), 0.0)[:, None, None] * _LOCAL_SWING[act]
+        )
     c, s = np.cos(pose[:, 3]), np.sin(pose[:, 3])
     # Per person: rotate about z by the heading, scale heights, move to the position (the
     # rotation built transposed: a contiguous right operand multiplies faster).
