@@ -46,6 +46,14 @@ def camera_mount(
     return T
 
 
+_FEW_POINTS = 16
+"""up to this many points, transform_points adds the offset by broadcasting (one call;
+the column-by-column adds pay off for many points) and a pinhole projects on Python
+floats"""
+_EYE4 = np.eye(4)
+_EYE4.flags.writeable = False
+
+
 def transform_points(T_a_b: FloatArray, p_b: FloatArray) -> FloatArray:
     """Apply a (4, 4) transform to (N, 3) points."""
     p = np.asarray(p_b, dtype=np.float64)
@@ -54,7 +62,7 @@ def transform_points(T_a_b: FloatArray, p_b: FloatArray) -> FloatArray:
     # column (broadcasting a (3,) row over many points is several times slower). The same
     # values.
     out = p @ np.ascontiguousarray(T[:3, :3].T)
-    if out.ndim == 2:
+    if out.ndim == 2 and len(out) > _FEW_POINTS:
         for k in range(3):
             out[:, k] += T[k, 3]
     else:
@@ -65,7 +73,7 @@ def transform_points(T_a_b: FloatArray, p_b: FloatArray) -> FloatArray:
 def invert_transform(T_a_b: FloatArray) -> FloatArray:
     """(4, 4) T_b_a from T_a_b."""
     R = T_a_b[:3, :3]
-    T = np.eye(4)
+    T = _EYE4.copy()
     T[:3, :3] = R.T
     T[:3, 3] = -R.T @ T_a_b[:3, 3]
     return T
@@ -157,6 +165,16 @@ class PinholeCamera:
     def project_unclipped(self, p_camera: FloatArray) -> tuple[FloatArray, BoolArray]:
         """Like ``project`` but keeps pixels outside the image (still refuses z <= min)."""
         p = np.asarray(p_camera, dtype=np.float64).reshape(-1, 3)
+        if len(p) <= _FEW_POINTS:  # on Python floats: the same IEEE operations, no arrays
+            fx, fy, cx, cy, near = self.fx, self.fy, self.cx, self.cy, self.min_depth
+            rows = p.tolist()
+            nan = math.nan
+            pix = [
+                (fx * x / z + cx, fy * y / z + cy) if z > near else (nan, nan) for x, y, z in rows
+            ]
+            return np.array(pix, dtype=np.float64).reshape(-1, 2), np.array(
+                [z > near for _, _, z in rows], dtype=bool
+            )
         front = p[:, 2] > self.min_depth
         if front.all():  # the usual case: no masked copies (the same values)
             uv = np.empty((p.shape[0], 2))

@@ -159,3 +159,22 @@ def test_transform_points_equals_the_plain_matrix_product(n: int) -> None:
     np.testing.assert_array_equal(transform_points(T, p32), want32)
     one = rng.normal(size=3)
     np.testing.assert_array_equal(transform_points(T, one), one @ T[:3, :3].T + T[:3, 3])
+
+
+@pytest.mark.parametrize("n", [0, 1, 3, 16])
+def test_few_points_project_and_transform_like_many(n: int) -> None:
+    # A few points go through Python floats (projection) and one broadcast add (transform);
+    # the values are those of the array paths taken for many points.
+    from navcore.perception.camera import transform_points
+
+    rng = np.random.default_rng(n)
+    cam = PinholeCamera()
+    T = Pose2D(1.5, -2.0, 0.7).matrix4() @ camera_mount()
+    p = rng.normal(0.0, 3.0, (n, 3))
+    filler = np.tile([[0.5, -0.5, 4.0]], (40, 1))
+    many = np.concatenate([p, filler])
+    uv, ok = cam.project_unclipped(p)
+    uv_many, ok_many = cam.project_unclipped(many)
+    np.testing.assert_array_equal(uv, uv_many[:n])
+    np.testing.assert_array_equal(ok, ok_many[:n])
+    np.testing.assert_array_equal(transform_points(T, p), transform_points(T, many)[:n])
