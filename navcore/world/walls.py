@@ -234,10 +234,12 @@ class WallFrame:
     def _fill(
         self, canvas: Canvas, pts: list[int], color: Color, oid: int | None, alpha: float | None
     ) -> None:
-        """Fill the convex polygon through the given projected points (clipped at the near
+        """Fill the convex quad through the four given projected points (clipped at the near
         plane where needed): with the wall's id, translucent, or (oid None) colour only."""
-        if all(self.front[p] for p in pts):
-            fix = self.fix[pts]
+        front = self.front
+        if front[pts[0]] and front[pts[1]] and front[pts[2]] and front[pts[3]]:
+            # (a single panel's corners are a slice)
+            fix = self.fix[pts[0] : pts[0] + 4] if pts[1] == pts[0] + 1 else self.fix[pts]
             if oid is None:
                 cv2.fillConvexPoly(canvas.rgb, fix, color, cv2.LINE_AA, SHIFT)
             elif alpha is None:
@@ -280,7 +282,9 @@ class WallFrame:
             c1 = col[p]
             if (
                 p == j + 1
-                and max(abs(c0[0] - c1[0]), abs(c0[1] - c1[1]), abs(c0[2] - c1[2])) <= step
+                and abs(c0[0] - c1[0]) <= step
+                and abs(c0[1] - c1[1]) <= step
+                and abs(c0[2] - c1[2]) <= step
             ):
                 j = p
             else:
@@ -314,7 +318,8 @@ class WallFrame:
             for i, j in runs:
                 strip_color = self.strip_color[(i + j + 1) // 2]
                 if along:
-                    ends = [[sp(i, s, 0), sp(j, s, 1), sp(j, s, 2), sp(i, s, 3)] for s in along]
+                    a, b = sp(i, 0, 0), sp(j, 0, 0)
+                    ends = [[a + 4 * s, b + 4 * s + 1, b + 4 * s + 2, a + 4 * s + 3] for s in along]
                     cv2.fillPoly(rgb, list(self.fix[ends]), strip_color[0], aa, SHIFT)
                 for s in each:
                     cv2.fillPoly(rgb, list(fs[i : j + 1, s]), strip_color[s], aa, SHIFT)
@@ -330,16 +335,10 @@ class WallFrame:
                 ]
                 self._fill_many(canvas, polys, strip_color[s])
 
-    def _fill_many(
-        self, canvas: Canvas, polys: list[list[int]], color: Color, front: bool = False
-    ) -> None:
+    def _fill_many(self, canvas: Canvas, polys: list[list[int]], color: Color) -> None:
         """Colour-only fill of polygons that do not overlap: those in front of the near
-        plane in one anti-aliased fill, the others clipped one by one (``front``: the
-        caller knows every point is in front)."""
+        plane in one anti-aliased fill, the others clipped one by one."""
         idx = np.array(polys)
-        if front:
-            cv2.fillPoly(canvas.rgb, list(self.fix[idx]), color, cv2.LINE_AA, SHIFT)
-            return
         ok = self.front_arr[idx].all(axis=1)
         if ok.all():
             cv2.fillPoly(canvas.rgb, list(self.fix[idx]), color, cv2.LINE_AA, SHIFT)
