@@ -104,7 +104,7 @@ class Canvas:
     # -- drawing ---------------------------------------------------------------------------
     @staticmethod
     def _fix(uv: FloatArray) -> np.ndarray:
-        return np.round(np.clip(uv, -1e5, 1e5) * SCALE).astype(np.int32)
+        return np.rint(np.minimum(np.maximum(uv, -1e5), 1e5) * SCALE).astype(np.int32)
 
     def polygon(
         self, uv: FloatArray, color: Color, oid: int, *, track: bool = True, aa: bool = True

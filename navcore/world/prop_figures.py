@@ -267,10 +267,11 @@ class PropFigure:
         pc = view.to_cam(self.decor)
         if pc[..., 2].min() < view.near:
             return
-        fix = np.round(np.clip(view.uv(pc), -1e5, 1e5) * SCALE).astype(np.int32)
+        fix = np.rint(np.minimum(np.maximum(view.uv(pc), -1e5), 1e5) * SCALE).astype(np.int32)
         dist = float(np.linalg.norm(view.origin - self.anchor))
         f = 1.0 - math.exp(-dist / view.fog) if view.fog > 0 else 0.0
-        colors = np.clip(self.decor_colors * (1.0 - f) + FOG * f, 0, 255).astype(int).tolist()
+        colors = np.minimum(np.maximum(self.decor_colors * (1.0 - f) + FOG * f, 0), 255)
+        colors = colors.astype(int).tolist()
         rgb, aa = canvas.rgb, cv2.LINE_AA
         for group in self.decor_fills:
             r, g, b = colors[group[0]]
@@ -496,28 +497,28 @@ def draw_rods(
     a, b = pc[:, 0], pc[:, 1]
     near = view.near
     za, zb = a[:, 2:], b[:, 2:]
-    dz = np.where(zb != za, zb - za, 1.0)
-    a = np.where(za < near, a + (near - za) / dz * (b - a), a)
-    b = np.where(zb < near, b + (near - zb) / dz * (a - b), b)
     keep = ((za >= near) | (zb >= near))[:, 0]
     if not keep.any():
         return
+    dz = np.where(zb != za, zb - za, 1.0)
+    ends = np.empty_like(pc)  # (R, 2, 3)
+    a = ends[:, 0] = np.where(za < near, a + (near - za) / dz * (b - a), a)
+    ends[:, 1] = np.where(zb < near, b + (near - zb) / dz * (a - b), b)
+    ends = ends[keep]
     cam = view.cam
-    ends = np.stack([a, b], axis=1)[keep]  # (K, 2, 3)
-    z = np.maximum(ends[..., 2], near)
-    u = np.clip(cam.fx * ends[..., 0] / z + cam.cx, -1e5, 1e5)
-    v = np.clip(cam.fy * ends[..., 1] / z + cam.cy, -1e5, 1e5)
-    thick = np.maximum(np.round(widths[keep] * cam.fx / z.mean(axis=1)), 1).astype(int)
+    z = np.maximum(ends[..., 2:], near)
+    uv = np.minimum(np.maximum(ends[..., :2] * view.f / z + view.c, -1e5), 1e5)  # (K, 2, 2)
+    thick = np.maximum(np.rint(widths[keep] * cam.fx / z[..., 0].mean(axis=1)), 1).astype(int)
     pad = float(thick.max()) / 2 + 1
-    x0, y0 = max(int(u.min() - pad), 0), max(int(v.min() - pad), 0)
-    x1, y1 = min(int(u.max() + pad) + 2, cam.width), min(int(v.max() + pad) + 2, cam.height)
+    (u0, v0), (u1, v1) = uv.min(axis=(0, 1)).tolist(), uv.max(axis=(0, 1)).tolist()
+    x0, y0 = max(int(u0 - pad), 0), max(int(v0 - pad), 0)
+    x1, y1 = min(int(u1 + pad) + 2, cam.width), min(int(v1 + pad) + 2, cam.height)
     if x1 <= x0 or y1 <= y0:
         return
-    fu = np.round((u - x0) * SCALE).astype(int).tolist()
-    fv = np.round((v - y0) * SCALE).astype(int).tolist()
+    fuv = np.rint((uv - np.array([x0, y0])) * SCALE).astype(int).tolist()
     patch = canvas.open_patch(x0, y0, x1, y1)
     line, aa = cv2.line, cv2.LINE_AA
     cols = [c for c, k in zip(colors, keep.tolist(), strict=True) if k]
-    for (ua, ub), (va, vb), t, (r, g, bl) in zip(fu, fv, thick.tolist(), cols, strict=True):
-        line(patch, (ua, va), (ub, vb), (r, g, bl, 0), t, aa, SHIFT)
+    for (pa, pb), t, (r, g, bl) in zip(fuv, thick.tolist(), cols, strict=True):
+        line(patch, pa, pb, (r, g, bl, 0), t, aa, SHIFT)
     canvas.close_patch(patch, x0, y0, oid)

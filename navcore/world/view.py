@@ -37,9 +37,7 @@ class View:
         return np.asarray(p_map) @ self._RT + self.t
 
     def uv(self, p_cam: FloatArray) -> FloatArray:
-        c = self.cam
-        z = p_cam[..., 2]
-        return np.stack([c.fx * p_cam[..., 0] / z + c.cx, c.fy * p_cam[..., 1] / z + c.cy], -1)
+        return p_cam[..., :2] * self.f / p_cam[..., 2:] + self.c
 
     def shade(self, color: Sequence[float], normal_map: FloatArray | None, dist: float) -> Color:
         """Lambert-shaded, fogged colour of a surface [RGB 0..255]."""
