@@ -21,9 +21,10 @@ preempts long calls; ``90s cpu`` is the same estimate from CPU time.
 Predictions and the full costmap are made on planning ticks and at the planning rate (see
 ``navcore.pipeline``); ``--predict-every-tick`` makes them on every tick, as before.
 
-The learned predictor runs its torch back end (the default), whose import is most of the
-first scenario's set-up; ``--numpy-predictor`` runs the same network in numpy, where torch
-is never imported. Run each in a fresh process: once imported, torch costs nothing more.
+The learned predictor runs its numpy back end (the default: torch is never imported);
+``--predictor-backend torch`` runs the same network under torch, whose import (about 2 s)
+then becomes most of the first scenario's set-up. Run each in a fresh process: once
+imported, torch costs nothing more.
 """
 
 from __future__ import annotations
@@ -46,11 +47,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--scenarios", nargs="*", default=None)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--predict-every-tick", action="store_true")
-    ap.add_argument("--numpy-predictor", action="store_true")
+    ap.add_argument("--predictor-backend", choices=("numpy", "torch"), default="numpy")
     args = ap.parse_args(argv)
-    config = None
-    if args.numpy_predictor:
-        config = {"prediction": {"plugin": "learned", "backend": "numpy"}}
+    config = {"prediction": {"plugin": "learned", "backend": args.predictor_backend}}
     names = args.scenarios or scenario_names()
 
     print(

@@ -8,16 +8,14 @@ stay where they are.
 
 Two back ends run the same network on the CPU (``LearnedOptions.backend``):
 
-- ``torch`` (default): the ``TrajectoryModel`` module under ``torch.inference_mode`` and
-  torch's generator (training uses torch too).
-- ``numpy``: the network in numpy float32 (``numpy_model``), its weights read from the
-  checkpoint without torch, the latent samples from numpy's generator. torch is never
-  imported, which saves about 3 s of set-up in every process that navigates. It is not the
-  default yet: with its samples, ``shortest`` in queuing at seed 1 drives into the queue
-  and stays boxed in until the time limit (recovery cycles wait / rotate / back up without
-  moving, and a person walks into the stopped robot). That is a weakness of recovery, not
-  of this back end (torch's samples avoid that seed by chance), but the published Table I
-  was made with torch and stays reproducible.
+- ``numpy`` (default): the network in numpy float32 (``numpy_model``), its weights read
+  from the checkpoint without torch, the latent samples from numpy's generator. torch is
+  never imported, which saves about 2 s of set-up in every process that navigates (the
+  import alone; a 90 s trial's whole budget is 10 s).
+- ``torch``: the ``TrajectoryModel`` module under ``torch.inference_mode`` and torch's
+  generator (training uses torch too). Table I was first published with it; the numpy
+  back end's samples once boxed ``shortest`` in at queuing seed 1, which exposed two holes
+  in the controller's footprint guard (fixed: see ``navcore.control.safety``).
 
 For the same seed the two draw different latent samples, so their predictions differ as
 two seeds do; given the same samples they agree to float32 rounding.
@@ -188,8 +186,8 @@ class LearnedOptions:
     num_threads: int = 1
     """torch back end: intra-op threads (process-wide; 1 is fastest for this small model;
     0 = leave)"""
-    backend: str = "torch"
-    """torch | numpy (the network in numpy, torch never imported; module docstring)"""
+    backend: str = "numpy"
+    """numpy (the network in numpy, torch never imported) | torch (module docstring)"""
 
     def __post_init__(self) -> None:
         if self.backend not in BACKENDS:
