@@ -38,13 +38,24 @@ import numpy as np
 import numpy.typing as npt
 
 from navcore.perception.boxes import as_boxes, shrink_boxes
-from navcore.perception.camera import CameraModel, T_camera_lidar, transform_points
+from navcore.perception.camera import (
+    CameraModel,
+    PinholeCamera,
+    T_camera_lidar,
+    transform_points,
+)
 from navcore.perception.kmeans1d import KMeans1D, kmeans_1d, kmeans_1d_many, merge_close_lists
 
 FloatArray = npt.NDArray[np.floating[Any]]
 BoolArray = npt.NDArray[np.bool_]
 IntArray = npt.NDArray[np.int64]
 
+_DENSE_TESTS = 20_000
+"""up to this many pixel-box pairs, every pair is tested (one boolean array) instead of
+looking the boxes up in the column-sorted pixels"""
+_COLUMN_SLACK = 1e-3
+"""slack of the column pre-selection [px]: far more than the rounding of the column from
+two matrix-vector products (below 1e-5 px for points in front of the near plane)"""
 _DEPTH_SLACK = 1e-6
 """slack of the depth pre-selection [m]: far more than a matrix-vector product's rounding
 differs from the full transform's on LiDAR coordinates (below 1e-9 m within 1 km)"""
@@ -175,8 +186,9 @@ def _column_bins(u: FloatArray, width: int) -> npt.NDArray[np.int16]:
 
 def _points_in_boxes(uv: FloatArray, width: int, boxes: FloatArray) -> tuple[IntArray, IntArray]:
     """The pixels of (N, 2) ``uv`` inside each of (M, 4) boxes (bounds included), all boxes
-    in one pass: (K,) indices into ``uv``, box after box (in column order within a box),
-    and (M,) how many per box.
+    in one pass: (K,) indices into ``uv``, box after box (within a box in index order for
+    up to ``_DENSE_TESTS`` pixel-box pairs, else in column order), and (M,) how many per
+    box.
 
     The pixels are sorted by column bin, so that a box's columns are one contiguous run of
     them, tested exactly on that run only; only the pixels in a bin some box reaches are
@@ -185,6 +197,11 @@ def _points_in_boxes(uv: FloatArray, width: int, boxes: FloatArray) -> tuple[Int
     """
     b = as_boxes(boxes)
     m = len(b)
+    if len(uv) * m <= _DENSE_TESTS:  # few pixels: every pixel against every box at once
+        u, v = uv[:, 0], uv[:, 1]
+        hit = (u >= b[:, 0:1]) & (u <= b[:, 2:3]) & (v >= b[:, 1:2]) & (v <= b[:, 3:4])
+        box, idx = np.nonzero(hit)  # box after box, in index order within a box
+        return idx, np.bincount(box, minlength=m)
     bad = np.isnan(b).any(axis=1)  # a NaN side holds no pixel
     edges = _column_bins(np.where(bad[:, None], 0.0, b[:, [0, 2]]), width).astype(np.int64)
     bins = _column_bins(uv[:, 0], width)
@@ -205,6 +222,40 @@ def _points_in_boxes(uv: FloatArray, width: int, boxes: FloatArray) -> tuple[Int
     u, v, bb = uv[idx, 0], uv[idx, 1], b[box]
     hit = (u >= bb[:, 0]) & (u <= bb[:, 2]) & (v >= bb[:, 1]) & (v <= bb[:, 3])
     return idx[hit], np.bincount(box[hit], minlength=m)
+
+
+def _in_pinhole_columns(
+    p_l: FloatArray, z_row: FloatArray, T_cl: FloatArray, camera: PinholeCamera, boxes: FloatArray
+) -> IntArray:
+    """Indices of the (N, 3) LiDAR points whose pinhole image column may fall within some
+    box's columns: a superset of the points any box holds, so that only those are
+    transformed and projected.
+
+    The column is computed from two rows of the transform (``z_row``: the third, without
+    its offset), matrix-vector products whose last bits may differ from the full
+    transform's; the column ranges are widened by ``_COLUMN_SLACK`` for that. Points at or
+    behind the near plane are kept (the exact depth test drops them).
+    """
+    x = p_l @ T_cl[0, :3] + T_cl[0, 3]
+    z = z_row + T_cl[2, 3]
+    near = z <= camera.min_depth + _DEPTH_SLACK
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = camera.fx * x / z + camera.cx
+    # The union of the boxes' column ranges as sorted disjoint intervals: a column is
+    # inside one when an odd number of interval edges lie at or before it.
+    spans = sorted(
+        (a - _COLUMN_SLACK, c + _COLUMN_SLACK)
+        for a, c in np.asarray(boxes)[:, [0, 2]].tolist()
+        if a <= c  # a NaN side holds no pixel (comparisons with NaN are False)
+    )
+    edges: list[float] = []
+    for a, c in spans:
+        if edges and a <= edges[-1]:
+            edges[-1] = max(edges[-1], c)
+        else:
+            edges += [a, c]
+    odd = np.searchsorted(np.array(edges), u, side="right") & 1
+    return np.flatnonzero(odd.astype(bool) | near)
 
 
 class DepthRegistrar:
@@ -276,7 +327,17 @@ class DepthRegistrar:
                 & (z_row > camera.min_depth - T_cl[2, 3] - _DEPTH_SLACK)
                 & (z_row <= o.max_depth - T_cl[2, 3] + _DEPTH_SLACK)
             )
-            p_l = p_l.take(np.flatnonzero(plausible), 0)
+            sel = np.flatnonzero(plausible)
+            p_l = p_l.take(sel, 0)
+            prior = np.full(m, np.nan) if prior_depth is None else np.asarray(prior_depth, float)
+            full = self.extend_cut_boxes(b, camera)
+            # Each box's points as increasing indices into p_l (the order of the points),
+            # looked up with those of the claim boxes (below) in one pass.
+            shrunk = shrink_boxes(full, o.box_shrink_x, o.box_shrink_y)
+            claim_boxes = shrink_boxes(full, 1.0 + 2.0 * o.claim_margin, 1.0)
+            queries = np.concatenate([shrunk, claim_boxes])
+            if isinstance(camera, PinholeCamera):
+                p_l = p_l.take(_in_pinhole_columns(p_l, z_row.take(sel), T_cl, camera, queries), 0)
             p_cam = transform_points(T_cl, p_l)
             # Only points in front of the camera (z > min_depth, which no camera projects) and
             # within max_depth are projected.
@@ -288,13 +349,7 @@ class DepthRegistrar:
                 near, uv = near[vis], uv[vis]
             # near: index into p_l (and z_cam, the depth along the optical axis) of each
             # visible point; boxes are looked up by the points' image columns.
-            prior = np.full(m, np.nan) if prior_depth is None else np.asarray(prior_depth, float)
-            full = self.extend_cut_boxes(b, camera)
-            # Each box's points as increasing indices into p_l (the order of the points),
-            # looked up with those of the claim boxes (below) in one pass.
-            shrunk = shrink_boxes(full, o.box_shrink_x, o.box_shrink_y)
-            claim_boxes = shrink_boxes(full, 1.0 + 2.0 * o.claim_margin, 1.0)
-            hits, counts = _points_in_boxes(uv, camera.width, np.concatenate([shrunk, claim_boxes]))
+            hits, counts = _points_in_boxes(uv, camera.width, queries)
             hits = near[hits]
             num_points = counts[:m].astype(np.int64)
             n_own = int(num_points.sum())

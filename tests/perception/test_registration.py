@@ -196,14 +196,16 @@ def test_a_tilted_lidar_gives_the_same_positions_as_a_level_one():
 
 
 @pytest.mark.parametrize("seed", range(5))
-def test_points_in_boxes_equals_a_test_of_every_point(seed: int) -> None:
-    # The column-sorted lookup (only the bins some box reaches) finds exactly the pixels a
-    # plain test of every pixel against every box finds, in column order within a box.
-    from navcore.perception.registration import _column_bins, _points_in_boxes
+@pytest.mark.parametrize("n", [300, 4000])
+def test_points_in_boxes_equals_a_test_of_every_point(seed: int, n: int) -> None:
+    # Both lookups (every pixel against every box for a few pixels; the column-sorted runs
+    # of the bins some box reaches for many) find exactly the pixels a plain test of every
+    # pixel against every box finds, box after box.
+    from navcore.perception.registration import _points_in_boxes
 
     rng = np.random.default_rng(seed)
     width = 320
-    uv = np.c_[rng.uniform(-2 * width, 3 * width, 4000), rng.uniform(-50, 300, 4000)]
+    uv = np.c_[rng.uniform(-2 * width, 3 * width, n), rng.uniform(-50, 300, n)]
     uv[:50, 0] = np.round(uv[:50, 0])  # pixels on box edges
     x0 = rng.uniform(-100, width, 6)
     y0 = rng.uniform(0, 200, 6)
@@ -211,15 +213,39 @@ def test_points_in_boxes_equals_a_test_of_every_point(seed: int) -> None:
     boxes[0, 0] = uv[0, 0]
     boxes[1] = np.nan  # holds nothing
     idx, counts = _points_in_boxes(uv, width, boxes)
-    bins = _column_bins(uv[:, 0], width)
-    want = []
-    for b in boxes:
-        hit = np.flatnonzero(
+    want = [
+        np.flatnonzero(
             (uv[:, 0] >= b[0]) & (uv[:, 0] <= b[2]) & (uv[:, 1] >= b[1]) & (uv[:, 1] <= b[3])
         )
-        want.append(hit[np.argsort(bins[hit], kind="stable")])
+        for b in boxes
+    ]
     assert counts.tolist() == [len(w) for w in want]
-    np.testing.assert_array_equal(idx, np.concatenate(want))
+    got = np.split(idx, np.cumsum(counts)[:-1])
+    for g, w in zip(got, want, strict=True):
+        np.testing.assert_array_equal(np.sort(g), w)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_registration_equals_that_of_every_point_and_the_column_index(seed, monkeypatch):
+    # The pinhole column pre-selection and the every-pair box test are shortcuts: without
+    # them (every point transformed, the boxes looked up in the column index) the
+    # registration is the same to the bit.
+    import navcore.perception.registration as registration
+
+    rng = np.random.default_rng(seed)
+    robot = Pose2D(0.0, 0.0, 0.0)
+    people = tuple(person(i, rng.uniform(2.0, 7.0), rng.uniform(-2.0, 2.0)) for i in range(4))
+    scene = SyntheticScene(people, (Wall((8.0, -6.0), (8.0, 6.0)),))
+    pts = scene.lidar(robot, T_RL)
+    boxes = np.array([body_box(p, robot) for p in people]) + rng.normal(0.0, 3.0, (4, 4))
+    prior = np.array([np.nan, 3.0, np.nan, 5.0])
+    fast = DepthRegistrar().register(pts, T_RL, CAM, boxes, robot.matrix4(), prior)
+    monkeypatch.setattr(registration, "_in_pinhole_columns", lambda p, *_: np.arange(len(p)))
+    monkeypatch.setattr(registration, "_DENSE_TESTS", 0)
+    plain = DepthRegistrar().register(pts, T_RL, CAM, boxes, robot.matrix4(), prior)
+    assert fast.ok.any()
+    for name in ("ok", "p_robot", "p_map", "num_points", "num_dominant", "depth"):
+        np.testing.assert_array_equal(getattr(fast, name), getattr(plain, name))
 
 
 def test_points_at_the_depth_limits_are_registered_exactly_as_the_limits_say() -> None:
