@@ -207,7 +207,7 @@ class Renderer:
         uv = hull[..., :2] * view.f / np.maximum(z, view.near)[..., None] + view.c
         box = np.concatenate([uv.min(axis=1), uv.max(axis=1)], axis=1)
         box[(z < view.near).any(axis=1)] = (0.0, 0.0, float(cam.width), float(cam.height))
-        return [tuple(b) for b in box.tolist()], dist  # type: ignore[misc]
+        return box.tolist(), dist
 
     def render(
         self,
@@ -250,8 +250,8 @@ class Renderer:
             # People stand on props (a ladder): draw them just after what is under them.
             if person.elevation > 0:
                 dist -= 0.3
-            box = tuple(figures.box[i]) if figures.visible[i] else (-1.0, -1.0, -1.0, -1.0)
-            items.append((dist, 2, i, box, -1))  # type: ignore[arg-type]
+            box = figures.box[i] if figures.visible[i] else (-1.0, -1.0, -1.0, -1.0)
+            items.append((dist, 2, i, box, -1))
         items.sort(key=lambda it: (-it[0], it[1]))
         for kind, ref in paint_order([(it[1], it[2], it[3], it[4]) for it in items]):
             if kind == 0:

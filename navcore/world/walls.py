@@ -32,7 +32,7 @@ if TYPE_CHECKING:
 WALL_COLOR = (214, 206, 190)
 GLASS_COLOR = (150, 200, 225)
 FRAME_COLOR, STREAK_COLOR, SKIRT_COLOR = (95, 105, 115), (215, 235, 245), (120, 112, 100)
-Box = tuple[float, float, float, float]
+Box = Sequence[float]
 """pixel bounding box (x0, y0, x1, y1)"""
 N_STRIPS = 4
 """per panel: skirting or bottom frame, top frame, mullion, streak"""
@@ -66,8 +66,25 @@ class WallPanels:
 
     @cached_property
     def points(self) -> FloatArray:
-        """(4 P + 16 P, 3) every corner, then every strip corner, for one projection."""
-        return np.concatenate([self.corners.reshape(-1, 3), self.strips.reshape(-1, 3)])
+        """(4 P + 4 S_on, 3) every corner, then panel by panel the corners of the strips
+        that are on, for one projection (``strip_base`` says where each strip is)."""
+        return np.concatenate(
+            [self.corners.reshape(-1, 3), self.strips[self.strip_on].reshape(-1, 3)]
+        )
+
+    @cached_property
+    def strip_base(self) -> list[list[int]]:
+        """Per panel and strip: the index of the strip's first corner in ``points`` (-1 for
+        a strip that is off)."""
+        on = self.strip_on.reshape(-1)
+        first = 4 * len(self.corners) + 4 * (np.cumsum(on) - 1)
+        return np.where(on, first, -1).reshape(self.strip_on.shape).tolist()
+
+    @cached_property
+    def strip_starts(self) -> FloatArray:
+        """(P,) where each panel's strip corners start among those of ``points`` after the
+        panels' corners (every panel has a strip on: skirting or frames)."""
+        return 4 * np.concatenate([[0], np.cumsum(self.strip_on.sum(axis=1))[:-1]])
 
     @cached_property
     def base_color(self) -> FloatArray:
@@ -184,9 +201,8 @@ class WallFrame:
         corner_front = self.front_arr[: 4 * n_p].reshape(n_p, 4).all(axis=1)
         self.all_front = bool(self.front_arr.all())
         if not self.all_front:
-            self.panel_front = (
-                corner_front & self.front_arr[4 * n_p :].reshape(n_p, -1).all(axis=1)
-            ).tolist()
+            strips_front = np.logical_and.reduceat(self.front_arr[4 * n_p :], P.strip_starts)
+            self.panel_front = (corner_front & strips_front).tolist()
         zs = np.maximum(pc[:, 2], near)
         uv = pc[:, :2] / zs[:, None] * view.f + view.c
         self.fix = np.rint(np.minimum(np.maximum(uv, -1e5), 1e5) * SCALE).astype(np.int32)
@@ -216,11 +232,12 @@ class WallFrame:
         strip_all[idx] = strip_col
         self.strip_color: list[list[Color]] = strip_all.tolist()  # type: ignore[assignment]
         ids = idx.tolist()
-        boxes = [tuple(b) for b in box.tolist()]
+        boxes = box.tolist()
         self.items = list(zip(dist.tolist(), ids, boxes, strict=True))
-        self.box: dict[int, Box] = dict(zip(ids, boxes, strict=True))  # type: ignore[arg-type]
+        self.box: dict[int, Box] = dict(zip(ids, boxes, strict=True))
         self.glass, self.wall = P.lists
         self.n_panels = n_p
+        self.strip_base = P.strip_base
         # One id per wall: its panels share the wall's plane.
         self.wall_plane: dict[int, tuple[float, float, float] | None] = {}
         for i in ids:
@@ -229,7 +246,7 @@ class WallFrame:
                 self.wall_plane[w] = plane_coefficients(pc[4 * i : 4 * i + 4])
 
     def _strip_point(self, panel: int, s: int, k: int) -> int:
-        return 4 * self.n_panels + (panel * N_STRIPS + s) * 4 + k
+        return self.strip_base[panel][s] + k
 
     def _fill(
         self, canvas: Canvas, pts: list[int], color: Color, oid: int | None, alpha: float | None
@@ -312,17 +329,24 @@ class WallFrame:
         along, each = self.panels.strip_kinds[first]  # the same on every panel of a wall
         sp = self._strip_point
         if self.all_front or all(self.panel_front[p] for p in panels):
-            # Every point in front of the near plane: the fixed-point strips as they are.
-            fs = self.fix[4 * self.n_panels :].reshape(-1, N_STRIPS, 4, 2)
+            # Every point in front of the near plane: the fixed-point strips as they are
+            # (a wall's panels have the same strips: one strip kind recurs at one stride).
+            fix, base = self.fix, self.strip_base
+            stride = 4 * (len(along) + len(each))
             rgb, aa = canvas.rgb, cv2.LINE_AA
             for i, j in runs:
                 strip_color = self.strip_color[(i + j + 1) // 2]
                 if along:
-                    a, b = sp(i, 0, 0), sp(j, 0, 0)
-                    ends = [[a + 4 * s, b + 4 * s + 1, b + 4 * s + 2, a + 4 * s + 3] for s in along]
-                    cv2.fillPoly(rgb, list(self.fix[ends]), strip_color[0], aa, SHIFT)
+                    a, b = base[i][along[0]], base[j][along[0]]
+                    ends = [
+                        [a + 4 * k, b + 4 * k + 1, b + 4 * k + 2, a + 4 * k + 3]
+                        for k in range(len(along))
+                    ]
+                    cv2.fillPoly(rgb, list(fix[ends]), strip_color[0], aa, SHIFT)
                 for s in each:
-                    cv2.fillPoly(rgb, list(fs[i : j + 1, s]), strip_color[s], aa, SHIFT)
+                    a = base[i][s]
+                    polys = [fix[k : k + 4] for k in range(a, a + (j - i + 1) * stride, stride)]
+                    cv2.fillPoly(rgb, polys, strip_color[s], aa, SHIFT)
             return
         for i, j in runs:
             strip_color = self.strip_color[(i + j + 1) // 2]

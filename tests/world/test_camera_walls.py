@@ -74,3 +74,20 @@ def test_paint_order_groups_panels_as_the_plain_pass(seed: int) -> None:
         wall = int(rng.integers(-1, 4))  # -1: a prop or a person
         entries.append((0 if wall >= 0 else int(rng.integers(1, 3)), ref, box, wall))
     assert paint_order(entries) == plain_paint_order(entries)
+
+
+@pytest.mark.parametrize("name", ["wiping-glass-wall", "queuing"])
+def test_wall_points_hold_each_strip_that_is_on_where_strip_base_says(name: str) -> None:
+    panels = Simulator(name, seed=0).renderer.panels
+    n = len(panels.corners)
+    assert np.array_equal(panels.points[: 4 * n], panels.corners.reshape(-1, 3))
+    seen = 0
+    for p in range(n):
+        for s, on in enumerate(panels.strip_on[p].tolist()):
+            k = panels.strip_base[p][s]
+            if not on:
+                assert k == -1
+                continue
+            assert np.array_equal(panels.points[k : k + 4], panels.strips[p, s])
+            seen += 1
+    assert len(panels.points) == 4 * n + 4 * seen
