@@ -149,7 +149,7 @@ _LOCAL_SWING = np.concatenate(
 )
 
 
-def _dark(c: Color, k: float = 0.7) -> Color:
+def _dark(c: Sequence[int], k: float = 0.7) -> Color:
     return (int(c[0] * k), int(c[1] * k), int(c[2] * k))
 
 

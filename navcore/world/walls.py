@@ -81,7 +81,7 @@ class WallPanels:
         return np.where(on, first, -1).reshape(self.strip_on.shape).tolist()
 
     @cached_property
-    def strip_starts(self) -> FloatArray:
+    def strip_starts(self) -> np.ndarray:
         """(P,) where each panel's strip corners start among those of ``points`` after the
         panels' corners (every panel has a strip on: skirting or frames)."""
         return 4 * np.concatenate([[0], np.cumsum(self.strip_on.sum(axis=1))[:-1]])
@@ -198,7 +198,7 @@ class WallFrame:
         self.front_arr = pc[:, 2] >= near
         self.front = self.front_arr.tolist()
         # Per panel: its corners and every strip point in front of the near plane.
-        corner_front = self.front_arr[: 4 * n_p].reshape(n_p, 4).all(axis=1)
+        corner_front: np.ndarray = self.front_arr[: 4 * n_p].reshape(n_p, 4).all(axis=1)  # type: ignore[assignment]
         self.all_front = bool(self.front_arr.all())
         if not self.all_front:
             strips_front = np.logical_and.reduceat(self.front_arr[4 * n_p :], P.strip_starts)
