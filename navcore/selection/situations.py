@@ -21,6 +21,7 @@ Every zone is a simple polygon in the map frame with a weight and a velocity.
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 from collections.abc import Sequence
@@ -89,6 +90,11 @@ class InferredZone:
     """how an explanation names it, e.g. 'the conversation between persons 3 and 4'"""
     velocity: FloatArray = field(default_factory=lambda: np.zeros(2))
     """(2,) the zone moves with this velocity [m/s]"""
+
+    @functools.cached_property
+    def centre(self) -> FloatArray:
+        """(2,) mean of the polygon's vertices [m] (computed once)"""
+        return self.polygon.mean(axis=0)
 
 
 def _names(ids: Sequence[int]) -> str:

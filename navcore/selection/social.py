@@ -81,7 +81,7 @@ def _same(a: InferredZone, b: InferredZone, distance: float) -> bool:
     """Whether two zones are the same situation (same kind, centres close)."""
     if _FAMILY.get(a.kind, a.kind) != _FAMILY.get(b.kind, b.kind):
         return False
-    return bool(np.linalg.norm(a.polygon.mean(axis=0) - b.polygon.mean(axis=0)) <= distance)
+    return bool(np.linalg.norm(a.centre - b.centre) <= distance)
 
 
 def _dedupe(zones: tuple[InferredZone, ...], distance: float) -> tuple[InferredZone, ...]:
