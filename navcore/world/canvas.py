@@ -248,23 +248,22 @@ class Canvas:
         depth = self._depth
         xn, yn = self._xn, self._yn
         one = np.float32(1.0)
-        for k, (a, b, c) in enumerate(self._planes):
-            x0, y0, x1, y1 = self._boxes[k]
-            if x1 <= x0 or y1 <= y0:
-                continue
-            won = self.ids[y0:y1, x0:x1] == self.first_id + k
-            box = depth[y0:y1, x0:x1]
-            if a == 0.0 and b == 0.0:  # a billboard: one depth
-                np.copyto(box, one / np.float32(c), where=won)
-                continue
-            row = np.float32(a) * xn[x0:x1] + np.float32(c)
-            if b == 0.0:
-                # A vertical plane seen by a level camera (a wall): one depth per column.
-                with np.errstate(divide="ignore"):
+        with np.errstate(divide="ignore"):  # (a zero inverse depth is at infinity)
+            for k, (a, b, c) in enumerate(self._planes):
+                x0, y0, x1, y1 = self._boxes[k]
+                if x1 <= x0 or y1 <= y0:
+                    continue
+                won = self.ids[y0:y1, x0:x1] == self.first_id + k
+                box = depth[y0:y1, x0:x1]
+                if a == 0.0 and b == 0.0:  # a billboard: one depth
+                    np.copyto(box, one / np.float32(c), where=won)
+                    continue
+                row = np.float32(a) * xn[x0:x1] + np.float32(c)
+                if b == 0.0:
+                    # A vertical plane seen by a level camera (a wall): one depth per column.
                     vals = cv2.repeat((one / row)[None, :], y1 - y0, 1)
-            else:
-                with np.errstate(divide="ignore"):
+                else:
                     vals = one / (row[None, :] + (np.float32(b) * yn[y0:y1])[:, None])
-            # A masked copy in OpenCV: several times faster than numpy's on large boxes.
-            cv2.copyTo(vals, won.view(np.uint8), box)
+                # A masked copy in OpenCV: several times faster than numpy's on large boxes.
+                cv2.copyTo(vals, won.view(np.uint8), box)
         return depth

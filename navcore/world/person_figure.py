@@ -190,13 +190,15 @@ def body_points(pose: FloatArray, act: Sequence[int]) -> FloatArray:
 _K = math.sqrt(0.5)
 _ALONG = np.array([0, 0, _K, 1, _K, 0, 0, -_K, -1, -_K])
 _ACROSS = np.array([1, 1, _K, 0, -_K, -1, -1, -_K, 0, _K])
-_OUTLINE_END = np.array([0, 1, 1, 1, 1, 1, 0, 0, 0, 0])
+_OUTLINE_FAR = np.array([0, 1, 1, 1, 1, 1, 0, 0, 0, 0], dtype=bool)
 _KEY_A = np.array([_J["hip_l"], _J["hip_r"], _J["sh_l"], _J["sh_r"]])
 _KEY_B = np.array([_J["foot_l"], _J["foot_r"], _J["ha_l"], _J["ha_r"]])
 _LIMB_W_ALL = np.append(_LIMB_W, 0.012)  # the limbs and the mouth [m]
 # The limbs' and the mouth's end points (the mouth's are moved along x from its centre).
 _SEG_A, _SEG_B = np.append(_LIMB_A, _MOUTH), np.append(_LIMB_B, _MOUTH)
-_PERP = np.array([-1.0, 1.0])[:, None, None, None]  # (x, y) -> (-y, x) of a reversed pair
+# (x, y) -> (-y, x) of a reversed pair, times the outline's multiples across the limb.
+_PERP_ACROSS = np.array([-1.0, 1.0])[:, None, None, None] * _ACROSS
+_DISC_TORSO = np.concatenate([_DISC_P, np.arange(_N, _N + _NT)])
 _ABOVE = np.array([0.0, 0.0, 0.9])  # the middle of a person above their feet [m]
 
 
@@ -289,16 +291,15 @@ class Figures:
         half = np.maximum(_LIMB_W_ALL * px[:, None], 1.0) * (SCALE / 2)
         k = half / np.maximum(np.sqrt(d[0] * d[0] + d[1] * d[1]), 1e-9)
         d = (d * k)[..., None]  # half a width along the limb
-        ends = np.where(_OUTLINE_END.astype(bool), b[..., None], a[..., None])  # (2, N, L + 1, 10)
-        outline = ends + d * _ALONG + d[::-1] * _PERP * _ACROSS
+        ends = np.where(_OUTLINE_FAR, b[..., None], a[..., None])  # (2, N, L + 1, 10)
+        outline = ends + d * _ALONG + d[::-1] * _PERP_ACROSS
         self.limbs = np.rint(outline).transpose(1, 2, 3, 0).astype(np.int32, order="C")
-        self.disc_c = (
-            np.rint(fuv[:, :, _DISC_P]).transpose(1, 2, 0).astype(int).tolist()
-        )  # (N, D, 2)
+        # Disc centres and the torso outline, rounded together.
+        dt = np.rint(fuv[:, :, _DISC_TORSO]).transpose(1, 2, 0).astype(np.int32, order="C")
+        self.disc_c = dt[:, : len(_DISC_P)].tolist()  # (N, D, 2)
+        self.torso = dt[:, len(_DISC_P) :]  # (N, T, 2)
         disc_r = np.rint(np.maximum(_DISC_R * px[:, None], 0.5) * SCALE)
         self.disc_r = disc_r.astype(int).tolist()
-        torso = np.rint(fuv[:, :, _N : _N + _NT])
-        self.torso = torso.transpose(1, 2, 0).astype(np.int32, order="C")  # (N, T, 2)
         # Painting order of the parts, far to near: legs, arms, torso, head.
         keys = np.empty((n, 6))
         keys[:, :4] = (zs[:, _KEY_A] + zs[:, _KEY_B]) / 2
