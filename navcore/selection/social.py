@@ -32,7 +32,7 @@ from navcore.geometry import SPOT_WIDTH, point_segment_distance, polygon_edges
 from navcore.selection.base import SELECTORS, make_selection
 from navcore.selection.explain import SocialScores, describe_path, explain_choice
 from navcore.selection.situations import InferredZone, SituationOptions, infer_zones
-from navcore.selection.sweep import sample_path
+from navcore.selection.sweep import sample_paths
 from navcore.types import FloatArray, Selection, SelectionRequest
 
 
@@ -161,7 +161,7 @@ class SocialSelector:
         o = self.options
         cands = request.candidates
         zones = self.zones(request)
-        samples = [sample_path(c.points, o.spacing) for c in cands]
+        samples = sample_paths([c.points for c in cands], o.spacing)
         counts = [len(s.xy) for s in samples]
         xy = np.vstack([s.xy for s in samples])
         ds = np.concatenate([s.ds for s in samples])

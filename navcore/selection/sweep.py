@@ -8,6 +8,7 @@ people and moving zones can be propagated to when the robot gets there.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -34,16 +35,40 @@ class PathSamples:
 
 def sample_path(points: FloatArray, spacing: float) -> PathSamples:
     """Resample (M, 2) path points every ``spacing`` metres."""
-    p = resample_polyline(np.asarray(points, dtype=np.float64).reshape(-1, 2), spacing)
-    if len(p) < 2:
+    return sample_paths([points], spacing)[0]
+
+
+def sample_paths(paths: Sequence[FloatArray], spacing: float) -> list[PathSamples]:
+    """``sample_path`` of each path, the same values, with the segment lengths, headings
+    and sample shares of all the paths computed in one pass over their concatenation (the
+    segments joining one path's end to the next one's start are left out)."""
+    resampled = [
+        resample_polyline(np.asarray(p, dtype=np.float64).reshape(-1, 2), spacing) for p in paths
+    ]
+    out: list[PathSamples] = []
+    for p in resampled:
         z = np.zeros(len(p))
-        return PathSamples(xy=p, heading=z, s=z, ds=z)
-    seg = np.diff(p, axis=0)
+        out.append(PathSamples(xy=p, heading=z, s=z, ds=z))
+    long = [i for i, p in enumerate(resampled) if len(p) >= 2]
+    if not long:
+        return out
+    sizes = [len(resampled[i]) for i in long]
+    seg = np.diff(np.vstack([resampled[i] for i in long]), axis=0)
     seg_len = np.linalg.norm(seg, axis=1)
-    s = np.concatenate([[0.0], np.cumsum(seg_len)])
     seg_heading = np.arctan2(seg[:, 1], seg[:, 0])
-    heading = np.append(seg_heading, seg_heading[-1])
-    ds = np.zeros(len(p))
-    ds[:-1] += seg_len / 2.0
-    ds[1:] += seg_len / 2.0
-    return PathSamples(xy=p, heading=heading, s=s, ds=ds)
+    starts = np.cumsum([0, *sizes[:-1]]).tolist()
+    half = seg_len / 2.0
+    half[[s - 1 for s in starts[1:]]] = 0.0  # the joins: they add 0 to their two ends
+    ds = np.zeros(len(seg) + 1)
+    ds[:-1] += half
+    ds[1:] += half
+    for i, a, n in zip(long, starts, sizes, strict=True):
+        own = seg_len[a : a + n - 1]
+        heading = seg_heading[a : a + n - 1]
+        out[i] = PathSamples(
+            xy=resampled[i],
+            heading=np.append(heading, heading[-1]),
+            s=np.concatenate([[0.0], np.cumsum(own)]),
+            ds=ds[a : a + n],
+        )
+    return out

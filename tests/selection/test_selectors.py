@@ -288,3 +288,30 @@ def test_batched_zone_depths_match_the_geometry_helpers() -> None:
         inside = points_in_polygon(pts, poly)
         assert np.allclose(got[:, z], np.where(inside, -boundary, boundary))
         assert np.allclose(np.maximum(got[:, z], 0), point_polygon_distance(pts, poly))
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_paths_sampled_together_equal_each_path_on_its_own(seed: int) -> None:
+    # sample_paths works on all paths' segments at once; each path's samples are those of
+    # the plain per-path computation, to the bit (a one-point path has zero samples data).
+    from navcore.geometry import resample_polyline
+    from navcore.selection.sweep import sample_paths
+
+    rng = np.random.default_rng(seed)
+    paths = [np.cumsum(rng.normal(0.0, 1.0, (int(rng.integers(2, 30)), 2)), axis=0)]
+    paths += [np.zeros((3, 2)), np.cumsum(rng.normal(0.0, 1.0, (12, 2)), axis=0)]
+    for p, got in zip(paths, sample_paths(paths, 0.2), strict=True):
+        q = resample_polyline(p, 0.2)
+        np.testing.assert_array_equal(got.xy, q)
+        if len(q) < 2:
+            assert not got.s.any() and not got.ds.any()
+            continue
+        seg = np.diff(q, axis=0)
+        seg_len = np.linalg.norm(seg, axis=1)
+        heading = np.arctan2(seg[:, 1], seg[:, 0])
+        ds = np.zeros(len(q))
+        ds[:-1] += seg_len / 2.0
+        ds[1:] += seg_len / 2.0
+        np.testing.assert_array_equal(got.s, np.concatenate([[0.0], np.cumsum(seg_len)]))
+        np.testing.assert_array_equal(got.heading, np.append(heading, heading[-1]))
+        np.testing.assert_array_equal(got.ds, ds)
