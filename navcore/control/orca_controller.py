@@ -125,6 +125,7 @@ class OrcaController:
             o.half_width,
             dt=o.time_step,
             person_radius=o.person_radius + o.safety_margin,
+            max_speed=max(o.max_speed, o.max_reverse),
         )
         self.recovery = Recovery(
             RecoveryOptions(

@@ -135,6 +135,7 @@ class FootprintGuard:
     horizon: float = 0.3  # [s] roll-out of the command
     dt: float = 0.1  # [s]
     person_radius: float = 0.2  # [m]
+    max_speed: float = 1.0  # [m/s] fastest the weakened commands (after ``limit``) move
 
     def clearance(self, pose: Pose2D, segments: FloatArray, people: FloatArray) -> float:
         """Smallest gap from the footprint at ``pose`` to segments and people's discs [m]."""
@@ -234,7 +235,16 @@ class FootprintGuard:
         ppl = np.asarray(people, dtype=np.float64).reshape(-1, 2)
         if not len(segs) and not len(ppl):
             return cmd, False
-        reach = math.hypot(self.half_length, self.half_width) + 1.0
+        # Whatever lies farther than this from the centre keeps more than ``margin`` from
+        # every footprint of the roll-outs, so it cannot change the decision: left out.
+        speed = max(self.max_speed, math.hypot(cmd.v, cmd.vy))
+        steps = max(1, round(self.horizon / self.dt))
+        reach = (
+            math.hypot(self.half_length, self.half_width)
+            + speed * steps * self.dt
+            + max(self.margin, 0.0)
+            + 0.01
+        )
         if len(segs):
             mid = segs.mean(axis=1)
             half = row_norm(segs[:, 1] - segs[:, 0]) / 2

@@ -152,3 +152,21 @@ def test_the_controller_guard_keeps_the_safety_margin_from_people():
     assert ctrl._guard.person_radius == 0.2 + 0.05
     cmd, weakened = ctrl._guard.check(pose, turn, nothing, person)
     assert weakened and cmd.w == 0.0
+
+
+def test_what_the_guard_leaves_out_of_reach_never_changes_its_decision():
+    # Segments and people farther than the roll-outs can bring the footprint within the
+    # margin are left out; a guard that keeps everything (a huge max_speed only widens
+    # the reach) must decide the same on random scenes.
+    guard, keep_all = FootprintGuard(), FootprintGuard(max_speed=100.0)
+    rng = np.random.default_rng(1)
+    weakened = 0
+    for _ in range(300):
+        segs = rng.uniform(-2.5, 2.5, (int(rng.integers(0, 10)), 2, 2))
+        people = rng.uniform(-2.5, 2.5, (int(rng.integers(0, 5)), 2))
+        pose = Pose2D(*rng.uniform(-0.3, 0.3, 2), float(rng.uniform(-3, 3)))
+        cmd = VelocityCommand(float(rng.uniform(-0.3, 0.8)), float(rng.uniform(-1, 1)))
+        got = guard.check(pose, cmd, segs, people)
+        assert got == keep_all.check(pose, cmd, segs, people)
+        weakened += got[1]
+    assert 0 < weakened < 300
