@@ -17,6 +17,7 @@ import math
 import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
+from operator import itemgetter
 
 import cv2
 import numpy as np
@@ -236,13 +237,13 @@ class Renderer:
         self._draw_tiles(canvas, view)
         walls = WallFrame(self.panels, self.panel_centres, view, self.options)
         self.prop_faces.project(view)
-        # (distance, kind, ref, screen box, wall); kind 0 panel, 1 prop, 2 person.
+        # (-distance, kind, ref, screen box, wall); kind 0 panel, 1 prop, 2 person.
         items: list[tuple[float, int, int, Box, int]] = [
-            (dist, 0, p, box, walls.wall[p]) for dist, p, box in walls.items
+            (-dist, 0, p, box, walls.wall[p]) for dist, p, box in walls.items
         ]
         boxes, dists = self._prop_boxes(view)
         for k, (box, dist) in enumerate(zip(boxes, dists, strict=True)):
-            items.append((dist, 1, k, box, -1))
+            items.append((-dist, 1, k, box, -1))
         shirts = [self.shirts.get(int(p.id)) for p in people]
         phases = phases if phases is not None else [0.0] * len(people)
         figures = Figures(view, people, phases, shirts)
@@ -251,8 +252,8 @@ class Renderer:
             if person.elevation > 0:
                 dist -= 0.3
             box = figures.box[i] if figures.visible[i] else (-1.0, -1.0, -1.0, -1.0)
-            items.append((dist, 2, i, box, -1))
-        items.sort(key=lambda it: (-it[0], it[1]))
+            items.append((-dist, 2, i, box, -1))
+        items.sort(key=itemgetter(0, 1))  # far to near; at one distance by kind
         for kind, ref in paint_order([(it[1], it[2], it[3], it[4]) for it in items]):
             if kind == 0:
                 walls.draw_group(canvas, ref, self.options)  # type: ignore[arg-type]
