@@ -73,10 +73,21 @@ def _stage_registries() -> dict[str, Any]:
 class NavStack:
     """The navigation loop; not thread-safe (one thread ticks it)."""
 
-    def __init__(self, config: Mapping[str, Any], *, predict_every_tick: bool = False) -> None:
+    def __init__(
+        self,
+        config: Mapping[str, Any],
+        *,
+        predict_every_tick: bool = False,
+        annotate: bool = True,
+    ) -> None:
         """``predict_every_tick``: predict people and rebuild the whole costmap on every
         tick instead of at the planning rate (module docstring); the robot's motion is the
-        same either way, only the published predictions and costmap are fresher."""
+        same either way, only the published predictions and costmap are fresher.
+
+        ``annotate``: draw the candidates on each request's image (what the console shows
+        and a trial's ``--out`` saves). False leaves built-in selectors' requests with the
+        raw image only (``image`` None, no ``uv``), which they never read, saving the
+        drawing in batch runs; the vlm selector's requests are always drawn."""
         self.predict_every_tick = predict_every_tick
         self.config = dict(config)
         self.options: StackOptions = make_options(
@@ -97,6 +108,7 @@ class NavStack:
         self.controller = regs["controller"].build(self.config["controller"])
         self.selector, self.selector_name = self._build_selector()
         builtin = self.selector_name != "vlm"
+        self.annotate = annotate or not builtin
         self.scheduler = SelectionScheduler(
             self.selector.select,
             clock=self.selection_options.clock,
@@ -114,13 +126,14 @@ class NavStack:
         *,
         selector: str | Mapping[str, Any] | None = None,
         predict_every_tick: bool = False,
+        annotate: bool = True,
         **sections: Any,
     ) -> NavStack:
         """Build from a config file or mapping merged over the defaults.
 
         ``selector`` replaces the selection section's selector (a name or a mapping);
         other keyword arguments replace or merge whole sections (``costmap={...}``);
-        ``predict_every_tick`` as in the constructor.
+        ``predict_every_tick`` and ``annotate`` as in the constructor.
         """
         cfg = load_config(config)
         if sections:
@@ -130,7 +143,7 @@ class NavStack:
         if selector is not None:
             sel = {"plugin": selector} if isinstance(selector, str) else dict(selector)
             cfg["selection"] = {**cfg.get("selection", {}), "selector": sel}
-        return cls(cfg, predict_every_tick=predict_every_tick)
+        return cls(cfg, predict_every_tick=predict_every_tick, annotate=annotate)
 
     def _build_selector(self) -> tuple[Any, str]:
         from navcore.selection import SELECTORS, FallbackSelector
@@ -478,10 +491,12 @@ class NavStack:
             return None
         if image_frame is None or image_frame.image is None or camera is None:
             return None
-        annotated, uv = draw_candidates(
-            image_frame.image, self.candidates, camera, image_frame.odom.matrix4()
-        )
-        self._annotated = annotated
+        annotated, uv = None, []
+        if self.annotate:
+            annotated, uv = draw_candidates(
+                image_frame.image, self.candidates, camera, image_frame.odom.matrix4()
+            )
+            self._annotated = annotated
         request = SelectionRequest(
             stamp=stamp,
             candidates=self.candidates,

@@ -141,7 +141,10 @@ def _run_stack(
     from navcore.pipeline_types import GOAL_REACHED
 
     sim = backend.sim
-    stack = NavStack.from_config(config, selector=method, predict_every_tick=predict_every_tick)
+    # The annotated images are saved with --out; without it nothing reads them.
+    stack = NavStack.from_config(
+        config, selector=method, predict_every_tick=predict_every_tick, annotate=out is not None
+    )
     stack.set_goal(sim.goal, check=False)
     images: dict[float, Any] = {}
     records: list[dict[str, Any]] = []

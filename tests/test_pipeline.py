@@ -183,3 +183,30 @@ def test_predicting_at_the_planning_rate_moves_the_robot_exactly_alike(predictor
             assert b.costmap.stamp < b.stamp and b.predictions.stamp < b.stamp
     assert 4 <= fresh < 20
     assert sum(bool(t.people) for t in runs[False]) > 20
+
+
+def test_unannotated_requests_choose_exactly_as_annotated_ones():
+    # annotate=False (batch runs without --out) leaves built-in selectors' requests with
+    # the raw image only; they never read the drawing, so the robot moves exactly alike.
+    runs = {}
+    for annotate in (True, False):
+        backend = SimBackend("photography", seed=1)
+        stack = NavStack.from_config(None, selector="social", annotate=annotate)
+        stack.set_goal(backend.sim.goal, check=False)
+        runs[annotate] = _drive(stack, backend, 40)
+        backend.stop()
+    requests = {a: [t.request for t in runs[a] if t.request is not None] for a in runs}
+    assert requests[True] and len(requests[True]) == len(requests[False])
+    assert all(r.image is not None and r.uv for r in requests[True])
+    assert all(r.image is None and r.raw_image is not None for r in requests[False])
+    assert all(t.annotated_image is None for t in runs[False])
+    for a, b in zip(runs[True], runs[False], strict=True):
+        assert a.command == b.command
+        assert (a.new_selection is None) == (b.new_selection is None)
+        if a.new_selection is not None:
+            assert a.new_selection.index == b.new_selection.index
+    # The vlm selector needs the drawing: its requests are always annotated.
+    vlm = {"plugin": "vlm", "base_url": "http://127.0.0.1:9/v1", "retries": 0, "timeout": 1.0}
+    stack = NavStack.from_config(None, selector=vlm, annotate=False)
+    assert stack.annotate
+    stack.close()
