@@ -4,7 +4,10 @@ ORCA plans for a disc that can move in any direction. A differential-drive (unic
 robot follows it by turning towards the velocity's direction: when the heading error is
 larger than ``rotate_threshold`` it rotates in place (v = 0), otherwise it drives at the
 velocity's component along its heading (``|u| cos(error)``, so never faster than asked)
-while turning at ``heading_gain * error``. A holonomic robot takes the velocity as is (in
+while turning at ``heading_gain * error``. A velocity nearly straight behind (within
+``reverse_threshold``: ORCA backing away from someone who came too close) is followed in
+reverse instead, the back turning towards it, since turning round in place next to
+someone swings the corners into them. A holonomic robot takes the velocity as is (in
 its own frame) and turns towards it. Both then clip to the speed limits and move at most
 ``max_accel * dt`` (``max_yaw_accel * dt``) away from the current velocity, as the robot
 could not do more within one control period anyway.
