@@ -263,10 +263,7 @@ class Figures:
         ok = z.min(axis=1) >= view.near
         zs = np.where(ok[:, None], z, 1.0)
         # (2, N, P) pixel u and v.
-        uv = (
-            pc[:2] * np.array([cam.fx, cam.fy])[:, None, None] / zs
-            + np.array([cam.cx, cam.cy])[:, None, None]
-        )
+        uv = pc[:2] * view.f[:, None, None] / zs + view.c[:, None, None]
         chest = zs[:, _N : _N + _NT].sum(axis=1) / _NT
         px = pose[:, 4] * cam.fx / chest  # pixels per metre at the chest
         # The patch each figure is painted in: its outline plus a margin, inside the image.
