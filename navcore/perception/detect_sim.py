@@ -115,14 +115,18 @@ class SimDetector:
         radius = np.array([p.radius for p in people], dtype=np.float64)[:, None]
         elevation = np.array([p.elevation for p in people], dtype=np.float64)
         height = np.array([p.height for p in people], dtype=np.float64)
-        chest = np.stack([px, py, elevation + 0.55 * height], axis=1)
-        body = np.empty((n, 2 * k, 3))
+        # The outlines' points (n x 2k rows), then the chest points (n rows).
+        pts = np.empty((n * (2 * k + 1), 3))
+        body = pts[: n * 2 * k].reshape(n, 2 * k, 3)
         body[:, :k, 0] = body[:, k:, 0] = px[:, None] + radius * _COS
         body[:, :k, 1] = body[:, k:, 1] = py[:, None] + radius * _SIN
         body[:, :k, 2] = elevation[:, None]
         body[:, k:, 2] = (elevation + height)[:, None]
-        depth_of = apply(T_camera_map, chest)[:, 2].tolist()
-        uv_all, front_all = camera.project_unclipped(apply(T_camera_map, body.reshape(-1, 3)))
+        chest = pts[n * 2 * k :]
+        chest[:, 0], chest[:, 1], chest[:, 2] = px, py, elevation + 0.55 * height
+        p_cam = apply(T_camera_map, pts)
+        depth_of = p_cam[n * 2 * k :, 2].tolist()
+        uv_all, front_all = camera.project_unclipped(p_cam[: n * 2 * k])
         uv_all = uv_all.reshape(n, 2 * k, 2)
         in_front = front_all.reshape(n, 2 * k).all(axis=1).tolist()
         # Each body's box (min and max over its outline); rows behind the camera hold NaN
@@ -168,19 +172,17 @@ class SimDetector:
         if patch.size == 0:
             return cut, 0.0
         tol = radius + self.options.depth_tolerance
-        mine = np.abs(patch - z) <= tol
-        nearer = patch < z - tol
-        seen, hidden = int(np.count_nonzero(mine)), int(np.count_nonzero(nearer))
+        # The person's pixels (row-major: their rows increase), the nearer ones counted.
+        rows, cols = np.nonzero(np.abs(patch - z) <= tol)
+        seen, hidden = len(rows), int(np.count_nonzero(patch < z - tol))
         if seen == 0:
             return cut, 0.0
-        rows = np.flatnonzero(mine.any(axis=1))
-        cols = np.flatnonzero(mine.any(axis=0))
         box = np.array(
             [
-                max(cut[0], c0 + cols[0]),
-                max(cut[1], r0 + rows[0]),
-                min(cut[2], c0 + cols[-1] + 1),
-                min(cut[3], r0 + rows[-1] + 1),
+                max(cut[0], c0 + int(cols.min())),
+                max(cut[1], r0 + int(rows[0])),
+                min(cut[2], c0 + int(cols.max()) + 1),
+                min(cut[3], r0 + int(rows[-1]) + 1),
             ],
             dtype=np.float64,
         )
