@@ -30,6 +30,7 @@ Choices made here, beyond the paper's sentence:
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -356,8 +357,12 @@ class DepthRegistrar:
             own, around = hits[:n_own], hits[n_own:]
             box = np.repeat(np.arange(m), num_points)
             own = own[np.lexsort((own, box))]  # box after box, increasing within a box
-            inside = np.split(own, np.cumsum(num_points)[:-1])
-            cand = {int(i): inside[i] for i in np.flatnonzero(num_points >= o.min_points)}
+            # Each box's run of ``own`` (and below of ``around``), as slices.
+            ends = list(itertools.accumulate(counts.tolist()))
+            starts = [0, *ends[:-1]]
+            cand = {
+                i: own[starts[i] : ends[i]] for i in range(m) if ends[i] - starts[i] >= o.min_points
+            }
             depths = [z_cam[idx] for idx in cand.values()]
             first = dict(
                 zip(cand, _dominant_many(depths, o, [prior[i] for i in cand]), strict=True)
@@ -367,7 +372,8 @@ class DepthRegistrar:
             # theirs, so a far box overlapping a nearer one is not given the nearer body.
             in_full: list[IntArray] = []
             if len(first) > 1:
-                in_full = np.split(around, np.cumsum(counts[m:])[:-1])
+                claim_runs = zip(starts[m:], ends[m:], strict=True)
+                in_full = [around[a - n_own : e - n_own] for a, e in claim_runs]
             done: list[int] = []
             claimed = np.zeros(len(p_l), dtype=bool)
             R_rl_T, t_rl = T_rl[:3, :3].T, T_rl[:3, 3]
