@@ -150,16 +150,28 @@ class ByteTracker:
         self.tracks = []
         self._next_id = 1
 
-    def _predict_all(self) -> None:
+    def _predict_all(
+        self, camera_motion: Mapping[int, tuple[float, float, float]] | None
+    ) -> FloatArray:
+        """Every track one frame ahead, its box moved by the camera motion (see
+        ``update``); returns the (N, 4) predicted boxes."""
         if not self.tracks:
-            return
+            return np.zeros((0, 4))
         mean = np.array([t.mean for t in self.tracks])
         cov = np.array([t.cov for t in self.tracks])
         lost = np.array([t.state != TrackState.TRACKED for t in self.tracks])
         mean[lost, 7] = 0.0  # a lost box keeps its height (as in ByteTrack)
         mean, cov = kalman_box.predict(mean, cov)
+        if camera_motion:
+            rows = [i for i, t in enumerate(self.tracks) if t.track_id in camera_motion]
+            if rows:
+                m = np.array([camera_motion[self.tracks[i].track_id] for i in rows])
+                mean[rows, 0] += m[:, 0]
+                mean[rows, 1] += m[:, 1]
+                mean[rows, 3] *= m[:, 2]
         for i, t in enumerate(self.tracks):
             t.mean, t.cov = mean[i], cov[i]
+        return xyah_to_xyxy(mean[:, :4])
 
     def _correct(
         self, pairs: list[tuple[Track, int]], xyah: FloatArray, scores: FloatArray
@@ -205,21 +217,11 @@ class ByteTracker:
         xyah = xyxy_to_xyah(b)
         for t in self.tracks:
             t.det_index = -1
-        self._predict_all()
-        if camera_motion:
-            for t in self.tracks:
-                m = camera_motion.get(t.track_id)
-                if m is not None:
-                    t.mean = t.mean.copy()
-                    t.mean[0] += m[0]
-                    t.mean[1] += m[1]
-                    t.mean[3] *= m[2]
-
-        high = np.flatnonzero(s >= opts.high_threshold)
-        low = np.flatnonzero((s > opts.low_threshold) & (s < opts.high_threshold))
         # The predicted boxes of all tracks, converted together: each stage below reads
         # those of tracks no earlier stage has corrected.
-        pred = _boxes(self.tracks)
+        pred = self._predict_all(camera_motion)
+        high = np.flatnonzero(s >= opts.high_threshold)
+        low = np.flatnonzero((s > opts.low_threshold) & (s < opts.high_threshold))
         rows = {id(t): i for i, t in enumerate(self.tracks)}
         confirmed = [t for t in self.tracks if t.activated]
         unconfirmed = [t for t in self.tracks if not t.activated]
