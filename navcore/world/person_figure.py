@@ -303,15 +303,12 @@ class Figures:
         keys[:, 4] = chest
         keys[:, 5] = zs[:, _J["head"]] - 0.01
         self.order = np.argsort(-keys, axis=1, kind="stable").tolist()
-        zh = zs[:, _FACE : _EYE_R + 1]
-        head_z = zs[:, _J["head"], None] + 0.02
-        flags = np.concatenate(
-            [zh[:, :1] >= zh[:, 1:2], (zh[:, :1] < zh[:, 1:2]) & (px[:, None] > 30),
-             zh[:, 2:4] < head_z], axis=1
-        ).tolist()  # fmt: skip
-        self.face_first = [f[0] for f in flags]  # the face is at the back
-        self.face_seen = [f[1] for f in flags]
-        self.eyes_seen = [f[2:] for f in flags]
+        # Per person (in Python floats: a few comparisons each): the face at the back, the
+        # face seen (and big enough for its features), each eye in front of the head.
+        zh, head_z = zs[:, _FACE : _EYE_R + 1].tolist(), (zs[:, _J["head"]] + 0.02).tolist()
+        self.face_first = [face >= hair for face, hair, *_ in zh]
+        self.face_seen = [z[0] < z[1] and p > 30 for z, p in zip(zh, self.px, strict=True)]
+        self.eyes_seen = [[z[2] < h, z[3] < h] for z, h in zip(zh, head_z, strict=True)]
         # Colours with the fog at the chest distance, alpha 0 (what covers the patch).
         f = (1.0 - np.exp(-chest / view.fog) if view.fog > 0 else np.zeros(n))[:, None, None]
         base = _base_colors(tuple((int(p.id), s) for p, s in zip(people, shirts, strict=True)))
