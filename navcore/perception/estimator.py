@@ -217,11 +217,13 @@ class SensorsEstimator:
         uv_old, ok_old = camera.project_unclipped(p_old)
         uv_new, ok_new = camera.project_unclipped(p_new)
         shift = (uv_new - uv_old).tolist()
-        with np.errstate(divide="ignore", invalid="ignore"):  # rows behind are not used
-            scale = np.clip(p_old[:, 2] / p_new[:, 2], 0.5, 2.0).tolist()
+        z_old, z_new = p_old[:, 2].tolist(), p_new[:, 2].tolist()
         ok = (ok_old & ok_new).tolist()
+        # The scale is np.clip(z_old / z_new, 0.5, 2.0), on Python floats (both in front).
         return {
-            t.track_id: (shift[i][0], shift[i][1], scale[i]) for i, t in enumerate(tracks) if ok[i]
+            t.track_id: (shift[i][0], shift[i][1], min(max(z_old[i] / z_new[i], 0.5), 2.0))
+            for i, t in enumerate(tracks)
+            if ok[i]
         }
 
     def _prior_depth(
