@@ -225,6 +225,17 @@ def _points_in_boxes(uv: FloatArray, width: int, boxes: FloatArray) -> tuple[Int
     return idx[hit], np.bincount(box[hit], minlength=m)
 
 
+def _row_product(p: FloatArray, row: FloatArray) -> FloatArray:
+    """``p @ row`` for (N, 3) points, for pre-selections only (which allow for rounding):
+    a row along an axis (one entry +-1, the others 0: a level mounting) reads that
+    column, without the product."""
+    nonzero = np.flatnonzero(row)
+    if len(nonzero) == 1 and abs(row[nonzero[0]]) == 1.0:
+        j = int(nonzero[0])
+        return p[:, j] if row[j] > 0 else -p[:, j]
+    return p @ row
+
+
 def _in_pinhole_columns(
     p_l: FloatArray, z_row: FloatArray, T_cl: FloatArray, camera: PinholeCamera, boxes: FloatArray
 ) -> IntArray:
@@ -237,7 +248,7 @@ def _in_pinhole_columns(
     transform's; the column ranges are widened by ``_COLUMN_SLACK`` for that. Points at or
     behind the near plane are kept (the exact depth test drops them).
     """
-    x = p_l @ T_cl[0, :3] + T_cl[0, 3]
+    x = _row_product(p_l, T_cl[0, :3]) + T_cl[0, 3]
     z = z_row + T_cl[2, 3]
     near = z <= camera.min_depth + _DEPTH_SLACK
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -321,7 +332,7 @@ class DepthRegistrar:
             else:
                 z_robot = p_l @ T_rl[2, :3] + T_rl[2, 3]
             T_cl = self._camera_lidar(camera, T_rl)
-            z_row = p_l @ T_cl[2, :3]
+            z_row = _row_product(p_l, T_cl[2, :3])
             plausible = (
                 (z_robot >= o.min_height)
                 & (z_robot <= o.max_height)
