@@ -148,17 +148,22 @@ def test_camera_mount_axes_and_pitch():
 
 @pytest.mark.parametrize("n", [0, 1, 5, 20000])
 def test_transform_points_equals_the_plain_matrix_product(n: int) -> None:
-    # The fast path (contiguous R^T, column-wise offset) must give exactly p @ R.T + t.
+    # The fast path (contiguous R^T, column-wise offset) must give p @ R.T + t. Exactly on
+    # most machines; some BLAS kernels round the last bit differently for a contiguous and
+    # a transposed R (seen on an AMD EPYC), hence the tolerance of a few ulps.
     rng = np.random.default_rng(n)
     T = Pose2D(1.5, -2.0, 0.7).matrix4() @ camera_mount()
     p = rng.normal(0.0, 5.0, (n, 3))
-    want = p @ T[:3, :3].T + T[:3, 3]
-    np.testing.assert_array_equal(transform_points(T, p), want)
+
+    def same(got: np.ndarray, want: np.ndarray) -> None:
+        assert got.shape == want.shape and got.dtype == np.float64
+        np.testing.assert_allclose(got, want, rtol=1e-15, atol=1e-13)
+
+    same(transform_points(T, p), p @ T[:3, :3].T + T[:3, 3])
     p32 = p.astype(np.float32)
-    want32 = p32.astype(np.float64) @ T[:3, :3].T + T[:3, 3]
-    np.testing.assert_array_equal(transform_points(T, p32), want32)
+    same(transform_points(T, p32), p32.astype(np.float64) @ T[:3, :3].T + T[:3, 3])
     one = rng.normal(size=3)
-    np.testing.assert_array_equal(transform_points(T, one), one @ T[:3, :3].T + T[:3, 3])
+    same(transform_points(T, one), one @ T[:3, :3].T + T[:3, 3])
 
 
 @pytest.mark.parametrize("n", [0, 1, 3, 16])
