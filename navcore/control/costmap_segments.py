@@ -82,18 +82,17 @@ def obstacle_segments_from_costmap(
         return np.zeros((0, 2, 2))
     (hr, hs, he), (vc, vs, ve) = _edges(occ)
     x0, y0 = ox + c0 * res, oy + r0 * res
-    horizontal = np.stack(
-        [
-            np.stack([x0 + hs * res, y0 + hr * res], axis=1),
-            np.stack([x0 + he * res, y0 + hr * res], axis=1),
-        ],
-        axis=1,
-    )
-    vertical = np.stack(
-        [
-            np.stack([x0 + vc * res, y0 + vs * res], axis=1),
-            np.stack([x0 + vc * res, y0 + ve * res], axis=1),
-        ],
-        axis=1,
-    )
-    return np.concatenate([horizontal, vertical]).astype(np.float64)
+    # Horizontal runs first, then vertical ones, written straight into the output.
+    nh = len(hr)
+    out = np.empty((nh + len(vc), 2, 2))
+    hy = y0 + hr * res
+    out[:nh, 0, 0] = x0 + hs * res
+    out[:nh, 0, 1] = hy
+    out[:nh, 1, 0] = x0 + he * res
+    out[:nh, 1, 1] = hy
+    vx = x0 + vc * res
+    out[nh:, 0, 0] = vx
+    out[nh:, 0, 1] = y0 + vs * res
+    out[nh:, 1, 0] = vx
+    out[nh:, 1, 1] = y0 + ve * res
+    return out

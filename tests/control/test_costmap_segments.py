@@ -56,3 +56,35 @@ def test_falls_back_to_lethal_cells_without_an_obstacle_layer():
     cm = Costmap(cost=cost, origin=(-5.0, -5.0), resolution=0.1)
     segs = obstacle_segments_from_costmap(cm, np.zeros(2), 3.0)
     assert len(segs) == 4 and segs[..., 0].min() >= 1.0 - 1e-9
+
+
+def test_outline_equals_the_runs_stacked_by_hand():
+    # The segments are written straight into the output array; they must be exactly the
+    # runs' end points as a plain stack of horizontal then vertical runs gives them.
+    from navcore.control.costmap_segments import _edges
+
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        occ = rng.random((100, 100)) < 0.05
+        cm = Costmap(
+            cost=occ.astype(np.float32), origin=(-5.0, -5.0), resolution=0.1,
+            layers={"obstacles": occ.astype(np.float32)},
+        )  # fmt: skip
+        centre = rng.uniform(-2, 2, 2)
+        got = obstacle_segments_from_costmap(cm, centre, 2.0)
+        c0, r0 = (
+            int(np.floor((centre[0] - 2.0 + 5.0) / 0.1)),
+            int(np.floor((centre[1] - 2.0 + 5.0) / 0.1)),
+        )
+        c1, r1 = (
+            int(np.ceil((centre[0] + 2.0 + 5.0) / 0.1)),
+            int(np.ceil((centre[1] + 2.0 + 5.0) / 0.1)),
+        )
+        (hr, hs, he), (vc, vs, ve) = _edges(occ[max(r0, 0) : r1, max(c0, 0) : c1])
+        x0, y0 = -5.0 + max(c0, 0) * 0.1, -5.0 + max(r0, 0) * 0.1
+        h = np.stack([np.stack([x0 + hs * 0.1, y0 + hr * 0.1], 1),
+                      np.stack([x0 + he * 0.1, y0 + hr * 0.1], 1)], 1)  # fmt: skip
+        v = np.stack([np.stack([x0 + vc * 0.1, y0 + vs * 0.1], 1),
+                      np.stack([x0 + vc * 0.1, y0 + ve * 0.1], 1)], 1)  # fmt: skip
+        np.testing.assert_array_equal(got, np.concatenate([h, v]))
+        assert got.dtype == np.float64 and got.flags.c_contiguous
