@@ -51,7 +51,8 @@ from navcore.types import Selection as SelectionT
 log = logging.getLogger(__name__)
 
 OBSTACLE_RADIUS = 3.0
-"""the controller sees the obstacles within this distance of the robot (square) [m]"""
+"""the controller sees the obstacles within this distance of the robot (square) [m], unless
+it says how far it looks (``obstacle_range``; the ORCA controller: 1.52 m by default)"""
 
 
 def _stage_registries() -> dict[str, Any]:
@@ -106,6 +107,14 @@ class NavStack:
         self.costmap_builder = regs["costmap"].build(self.config["costmap"])
         self.planner = regs["planner"].build(self.config["planner"])
         self.controller = regs["controller"].build(self.config["controller"])
+        # The obstacle window: what the controller can be affected by, and a cell more
+        # (an outline's edge lies up to a cell beyond the points in it).
+        reach = getattr(self.controller, "obstacle_range", None)
+        self.obstacle_radius = (
+            OBSTACLE_RADIUS
+            if reach is None
+            else float(reach) + float(getattr(self.costmap_builder.options, "resolution", 0.1))
+        )
         self.selector, self.selector_name = self._build_selector()
         builtin = self.selector_name != "vlm"
         self.annotate = annotate or not builtin
@@ -327,7 +336,7 @@ class NavStack:
         else:
             # Only the controller reads it, and only near the robot.
             obstacles_now = obstacle_map(
-                frame.points, T_map_lidar, robot=robot, stamp=stamp, near=OBSTACLE_RADIUS
+                frame.points, T_map_lidar, robot=robot, stamp=stamp, near=self.obstacle_radius
             )
             rebuilt = False
         costmap = self.costmap
@@ -389,7 +398,10 @@ class NavStack:
 
             state = RobotState.from_odometry(robot, frame.odom_velocity)
             obstacles = obstacle_segments_from_costmap(
-                obstacles_now, robot.xy, OBSTACLE_RADIUS, exclude=[p.position for p in people]
+                obstacles_now,
+                robot.xy,
+                self.obstacle_radius,
+                exclude=[p.position for p in people],
             )
             out = self.controller.compute(
                 state, self.followed.points, people, obstacles, stamp=stamp

@@ -210,3 +210,23 @@ def test_unannotated_requests_choose_exactly_as_annotated_ones():
     stack = NavStack.from_config(None, selector=vlm, annotate=False)
     assert stack.annotate
     stack.close()
+
+
+def test_the_obstacle_window_is_the_controllers_reach_and_changes_nothing():
+    # The controller sees the obstacle outline within its reach (ORCA's obstacle range,
+    # the guard's roll-out, the back-up check) plus a cell; a wider window only adds
+    # segments that cannot change a command.
+    stack = NavStack.from_config(None, selector="social")
+    assert stack.obstacle_radius == pytest.approx(stack.controller.obstacle_range + 0.1)
+    # the back-up check reaches farthest: radius + back-up distance + obstacle radius
+    assert stack.controller.obstacle_range == pytest.approx(0.61 + 0.3 + 0.61)
+    runs = {}
+    for radius in (None, 3.0):
+        backend = SimBackend("queuing", seed=1)
+        stack = NavStack.from_config(None, selector="social")
+        if radius is not None:
+            stack.obstacle_radius = radius
+        stack.set_goal(backend.sim.goal, check=False)
+        runs[radius] = _drive(stack, backend, 60)
+        backend.stop()
+    assert [t.command for t in runs[None]] == [t.command for t in runs[3.0]]
