@@ -113,7 +113,8 @@ class NavStack:
         self.obstacle_radius = (
             OBSTACLE_RADIUS
             if reach is None
-            else float(reach) + float(getattr(self.costmap_builder.options, "resolution", 0.1))
+            else float(reach)
+            + float(getattr(getattr(self.costmap_builder, "options", None), "resolution", 0.1))
         )
         self.selector, self.selector_name = self._build_selector()
         builtin = self.selector_name != "vlm"

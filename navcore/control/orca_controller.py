@@ -150,15 +150,9 @@ class OrcaController:
         the largest edge radius, at most ``obstacle_radius``), the footprint guard's reach
         and the back-up check's swept line. Segments beyond it may be left out."""
         o = self.options
-        speed = max(o.max_speed, o.max_reverse)
         orca = o.time_horizon_obst * o.max_speed + o.obstacle_radius
-        guard = (
-            math.hypot(o.half_length, o.half_width)
-            + speed * max(1, round(self._guard.horizon / self._guard.dt)) * self._guard.dt
-            + self._guard.margin
-        )
         back_up = o.radius + o.backup_distance + o.obstacle_radius
-        return max(orca, guard, back_up)
+        return max(orca, self._guard.reach(), back_up)
 
     def compute(
         self,

@@ -137,6 +137,18 @@ class FootprintGuard:
     person_radius: float = 0.2  # [m]
     max_speed: float = 1.0  # [m/s] fastest the weakened commands (after ``limit``) move
 
+    def reach(self, speed: float | None = None) -> float:
+        """[m] what lies farther than this from the centre keeps more than ``margin`` from
+        every footprint of a roll-out at up to ``speed`` (default ``max_speed``) [m/s]."""
+        speed = self.max_speed if speed is None else max(self.max_speed, speed)
+        steps = max(1, round(self.horizon / self.dt))
+        return (
+            math.hypot(self.half_length, self.half_width)
+            + speed * steps * self.dt
+            + max(self.margin, 0.0)
+            + 0.01
+        )
+
     def clearance(self, pose: Pose2D, segments: FloatArray, people: FloatArray) -> float:
         """Smallest gap from the footprint at ``pose`` to segments and people's discs [m]."""
 
@@ -235,16 +247,8 @@ class FootprintGuard:
         ppl = np.asarray(people, dtype=np.float64).reshape(-1, 2)
         if not len(segs) and not len(ppl):
             return cmd, False
-        # Whatever lies farther than this from the centre keeps more than ``margin`` from
-        # every footprint of the roll-outs, so it cannot change the decision: left out.
-        speed = max(self.max_speed, math.hypot(cmd.v, cmd.vy))
-        steps = max(1, round(self.horizon / self.dt))
-        reach = (
-            math.hypot(self.half_length, self.half_width)
-            + speed * steps * self.dt
-            + max(self.margin, 0.0)
-            + 0.01
-        )
+        # What lies out of reach cannot change the decision: left out.
+        reach = self.reach(math.hypot(cmd.v, cmd.vy))
         if len(segs):
             mid = segs.mean(axis=1)
             half = row_norm(segs[:, 1] - segs[:, 0]) / 2
