@@ -421,7 +421,7 @@ class FaceBatch:
         pc = view.to_cam(self.corners)  # (F, 4, 3)
         z = pc[..., 2]
         zs = np.maximum(z, view.near)
-        uv = pc[..., :2] * view.f / zs[..., None] + view.c
+        uv = view.uv(pc, zs[..., None])
         self.fix = np.rint(np.minimum(np.maximum(uv, -1e5), 1e5) * SCALE).astype(np.int32)
         self.box = np.concatenate([uv.min(axis=1), uv.max(axis=1)], axis=1).tolist()
         dist = np.sqrt(np.einsum("ij,ij->i", to_cam, to_cam))
@@ -507,7 +507,7 @@ def draw_rods(
     ends = ends[keep]
     cam = view.cam
     z = np.maximum(ends[..., 2:], near)
-    uv = np.minimum(np.maximum(ends[..., :2] * view.f / z + view.c, -1e5), 1e5)  # (K, 2, 2)
+    uv = np.minimum(np.maximum(view.uv(ends, z), -1e5), 1e5)  # (K, 2, 2)
     thick = np.maximum(np.rint(widths[keep] * cam.fx / z[..., 0].mean(axis=1)), 1).astype(int)
     pad = float(thick.max()) / 2 + 1
     (u0, v0), (u1, v1) = uv.min(axis=(0, 1)).tolist(), uv.max(axis=(0, 1)).tolist()

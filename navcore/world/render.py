@@ -190,7 +190,7 @@ class Renderer:
             cut = a + (near - za) / (zb - za) * (b - a)  # where the line crosses the near plane
         ends = np.where(pc[..., 2:] < near, cut[:, None], pc)  # (L, 2, 3)
         z = np.maximum(ends[..., 2:], near)
-        uv = ends[..., :2] * view.f / z + view.c
+        uv = view.uv(ends, z)
         pts = np.rint(np.minimum(np.maximum(uv * SCALE, -8e5), 8e5)).astype(np.int32)
         cv2.polylines(canvas.rgb, list(pts), False, (140, 133, 124), 1, cv2.LINE_8, SHIFT)
 
@@ -205,7 +205,7 @@ class Renderer:
         cam = view.cam
         hull = pc[: 8 * k].reshape(k, 8, 3)
         z = hull[..., 2]
-        uv = hull[..., :2] * view.f / np.maximum(z, view.near)[..., None] + view.c
+        uv = view.uv(hull, np.maximum(z, view.near)[..., None])
         box = np.concatenate([uv.min(axis=1), uv.max(axis=1)], axis=1)
         box[(z < view.near).any(axis=1)] = (0.0, 0.0, float(cam.width), float(cam.height))
         return box.tolist(), dist

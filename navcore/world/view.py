@@ -42,8 +42,10 @@ class View:
             return p @ self.R.T + self.t
         return cv2.transform(p.reshape(-1, 1, 3), self._T).reshape(p.shape)
 
-    def uv(self, p_cam: FloatArray) -> FloatArray:
-        return p_cam[..., :2] * self.f / p_cam[..., 2:] + self.c
+    def uv(self, p_cam: FloatArray, z: FloatArray | None = None) -> FloatArray:
+        """Pixels (..., 2) of camera-frame points (..., 3); ``z`` (..., 1) replaces their
+        depth (e.g. clamped to the near plane)."""
+        return p_cam[..., :2] * self.f / (p_cam[..., 2:] if z is None else z) + self.c
 
     def shade(self, color: Sequence[float], normal_map: FloatArray | None, dist: float) -> Color:
         """Lambert-shaded, fogged colour of a surface [RGB 0..255]."""
