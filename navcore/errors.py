@@ -41,6 +41,10 @@ class NoValidPath(PlanningError):
     """No collision-free path joins start and goal."""
 
 
+class StaleCandidates(NavError, LookupError):
+    """A choice names a candidate set that is no longer kept (replanned too long ago)."""
+
+
 class FailedToMakeProgress(NavError):
     """The robot has not moved toward its goal for too long, recovery included."""
 

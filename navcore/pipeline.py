@@ -15,7 +15,9 @@ exactly as with ``predict_every_tick``.
 
 The reference path is the latest choice (by the selector, the fallback, or an operator);
 after each replan the stack follows the current candidate closest to it, so a choice made
-on an older candidate set keeps its meaning (the paper's retrieval step).
+on an older candidate set keeps its meaning (the paper's retrieval step). The last
+``PLAN_HISTORY`` candidate sets are kept by their planning stamp, so that an operator's
+choice of "path 2" means path 2 of the set the operator saw, not of a set planned since.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ from __future__ import annotations
 import logging
 import math
 import time
+from collections import deque
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -31,7 +34,13 @@ import numpy as np
 
 from navcore import pipeline_types as st
 from navcore.config import SelectionOptions, StackOptions, load_config
-from navcore.errors import ConfigError, GoalOccupied, GoalOutOfBounds, PlanningError
+from navcore.errors import (
+    ConfigError,
+    GoalOccupied,
+    GoalOutOfBounds,
+    PlanningError,
+    StaleCandidates,
+)
 from navcore.pipeline_types import TickResult
 from navcore.registry import make_options
 from navcore.scheduling import SelectionScheduler, describe_error
@@ -53,6 +62,12 @@ log = logging.getLogger(__name__)
 OBSTACLE_RADIUS = 3.0
 """the controller sees the obstacles within this distance of the robot (square) [m], unless
 it says how far it looks (``obstacle_range``; the ORCA controller: 1.52 m by default)"""
+
+PLAN_HISTORY = 16
+"""candidate sets kept for choices made on an older set (16 plans: 16 s at 1 Hz)"""
+
+STAMP_TOLERANCE = 1e-3
+"""[s] a plan stamp matches a kept set within this (clients see stamps rounded to 1 ms)"""
 
 
 def _stage_registries() -> dict[str, Any]:
@@ -180,6 +195,9 @@ class NavStack:
             self.controller.reset()
         self.scheduler.cancel()
         self.candidates: tuple[Candidate, ...] = ()
+        self.plan_stamp: float | None = None
+        """planning stamp of ``candidates`` [s]; None without candidates"""
+        self._plans: deque[tuple[float, tuple[Candidate, ...]]] = deque(maxlen=PLAN_HISTORY)
         self.reference: FloatArray | None = None
         self.selection: SelectionT | None = None
         self.recent: list[SelectionT] = []
@@ -222,30 +240,72 @@ class NavStack:
         self.reference = None
         self.selection = None
         self.followed = None
-        self.candidates = ()
+        self._forget_plans()
         self.scheduler.cancel()
         self._replan_now = True
         return g
 
     def clear_goal(self) -> None:
         self.goal = None
-        self.candidates = ()
+        self._forget_plans()
         self.followed = None
         self.reference = None
 
+    def _forget_plans(self) -> None:
+        self.candidates = ()
+        self.plan_stamp = None
+        self._plans.clear()
+
+    def candidates_at(self, plan_stamp: float) -> tuple[Candidate, ...]:
+        """The candidate set planned at ``plan_stamp`` [s] (one of the last PLAN_HISTORY).
+
+        Raises StaleCandidates when no kept set has that stamp."""
+        return self._kept_plan(plan_stamp)[1]
+
+    def _kept_plan(self, plan_stamp: float) -> tuple[float, tuple[Candidate, ...]]:
+        for kept in reversed(self._plans):
+            if abs(kept[0] - plan_stamp) <= STAMP_TOLERANCE:
+                return kept
+        if not self._plans:
+            raise StaleCandidates(
+                f"no candidate set planned at t={plan_stamp:.3f} s: there are no candidates"
+            )
+        raise StaleCandidates(
+            f"no candidate set planned at t={plan_stamp:.3f} s is kept (the last "
+            f"{len(self._plans)} plans are from t={self._plans[0][0]:.3f} to "
+            f"{self._plans[-1][0]:.3f} s); choose from the current candidates"
+        )
+
     def override(
-        self, index: int | None = None, path: FloatArray | None = None, hold: float | None = None
+        self,
+        index: int | None = None,
+        path: FloatArray | None = None,
+        hold: float | None = None,
+        *,
+        plan_stamp: float | None = None,
     ) -> SelectionT:
         """An operator's choice: a candidate index or a path; held for ``hold`` seconds
-        (None: until released). It replaces the reference like any selection."""
+        (None: until released). It replaces the reference like any selection.
+
+        ``plan_stamp`` names the candidate set the index refers to (``TickResult.plan_stamp``
+        of what the operator saw); the current set when None. A choice on an older set is
+        followed like a selector's answer on one: through the current candidate nearest it.
+        Raises StaleCandidates when that set is no longer kept, IndexError for an index
+        the set does not have."""
         if (index is None) == (path is None):
             raise ValueError("give exactly one of a candidate index or a path")
+        if plan_stamp is not None and index is None:
+            raise ValueError("a plan stamp goes with a candidate index, not a path")
+        num = len(self.candidates)
         if index is not None:
-            if not 0 <= index < len(self.candidates):
-                raise IndexError(
-                    f"candidate {index} does not exist (there are {len(self.candidates)})"
-                )
-            pts = self.candidates[index].points
+            if plan_stamp is None:
+                plan_stamp, cands = self.plan_stamp, self.candidates
+            else:
+                plan_stamp, cands = self._kept_plan(plan_stamp)
+            num = len(cands)
+            if not 0 <= index < num:
+                raise IndexError(f"candidate {index} does not exist (there are {num})")
+            pts = cands[index].points
         else:
             pts = np.asarray(path, dtype=np.float64).reshape(-1, 2)
             if len(pts) < 2 or not np.all(np.isfinite(pts)):
@@ -258,7 +318,8 @@ class NavStack:
             selector="operator",
             rationale="operator override",
             stamp=self._stamp,
-            num_candidates=len(self.candidates),
+            num_candidates=num,
+            plan_stamp=plan_stamp,
         )
         self.scheduler.cancel()
         self._apply_selection(sel)
@@ -365,6 +426,8 @@ class NavStack:
             if plan_due:
                 try:
                     self.candidates = tuple(self.planner.plan(costmap, robot, self.goal))
+                    self.plan_stamp = stamp
+                    self._plans.append((stamp, self.candidates))
                     replanned = True
                 except PlanningError as exc:
                     error = f"{type(exc).__name__}: {exc}"
@@ -430,6 +493,7 @@ class NavStack:
             costmap=costmap,
             costmap_changed=rebuilt,
             candidates=self.candidates,
+            plan_stamp=self.plan_stamp,
             replanned=replanned,
             reference=self.reference,
             followed=self.followed,

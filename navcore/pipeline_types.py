@@ -46,6 +46,8 @@ class TickResult:
     costmap_changed: bool = False
     """True when ``costmap`` was rebuilt this tick"""
     candidates: tuple[Candidate, ...] = ()
+    plan_stamp: float | None = None
+    """when ``candidates`` were planned [s] (names the set in an override)"""
     replanned: bool = False
     """True when ``candidates`` were planned this tick"""
     reference: FloatArray | None = None

@@ -357,6 +357,8 @@ class Selection:
     num_candidates: int = 0
     fallback_reason: str = ""
     """with source 'fallback': why the primary selector gave no answer"""
+    plan_stamp: float | None = None
+    """when the candidate set ``index`` refers to was planned [s], where it is known"""
 
 
 @dataclass(frozen=True)

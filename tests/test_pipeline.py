@@ -7,8 +7,8 @@ import pytest
 
 from navcore import pipeline_types as st
 from navcore.backends.sim import SimBackend
-from navcore.errors import GoalOccupied, GoalOutOfBounds
-from navcore.pipeline import NavStack
+from navcore.errors import GoalOccupied, GoalOutOfBounds, StaleCandidates
+from navcore.pipeline import PLAN_HISTORY, NavStack
 
 
 def _stack(selector="social", **selection):
@@ -104,6 +104,51 @@ def test_override_refuses_bad_input(ladder):
         stack.override(path=np.array([[0.0, np.nan], [1.0, 1.0]]))
     path_sel = stack.override(path=np.array([[0.0, 0.0], [3.0, 2.0], [12.0, 0.0]]))
     assert path_sel.index == -1 and path_sel.source == "operator"
+
+
+def test_an_override_names_the_candidate_set_it_was_made_on(ladder):
+    """An index with a plan stamp means that set's candidate, however often the stack has
+    replanned since; a set no longer kept is refused, and a new goal forgets every set."""
+    stack = _stack()
+    stack.set_goal(ladder.sim.goal, check=False)
+    seen = None
+    for tick in _drive(stack, ladder, 40):
+        if seen is None and len(tick.candidates) >= 2:
+            seen = tick  # what an operator's screen showed
+    assert seen is not None and seen.plan_stamp is not None
+    assert stack.plan_stamp is not None and stack.plan_stamp > seen.plan_stamp, "replanned since"
+    assert stack.candidates is not seen.candidates
+    index = len(seen.candidates) - 1
+    sel = stack.override(index=index, plan_stamp=seen.plan_stamp + 4e-4)  # a rounded stamp
+    assert sel.index == index and sel.plan_stamp == seen.plan_stamp
+    assert sel.num_candidates == len(seen.candidates)
+    np.testing.assert_array_equal(sel.path, seen.candidates[index].points)
+    # followed through the current candidate nearest it, like a selector's late answer
+    tick = stack.tick(ladder.sense())
+    assert tick.reference is sel.path and tick.followed in tick.candidates
+    # without a stamp: the current set
+    now = stack.override(index=0)
+    assert now.plan_stamp == stack.plan_stamp
+    np.testing.assert_array_equal(now.path, stack.candidates[0].points)
+    with pytest.raises(IndexError, match="does not exist"):
+        stack.override(index=len(seen.candidates), plan_stamp=seen.plan_stamp)
+    with pytest.raises(ValueError, match="goes with a candidate index"):
+        stack.override(path=np.array([[0.0, 0.0], [1.0, 1.0]]), plan_stamp=seen.plan_stamp)
+    with pytest.raises(StaleCandidates, match="is kept"):
+        stack.override(index=0, plan_stamp=seen.plan_stamp - 0.05)
+    # only the last PLAN_HISTORY sets are kept
+    first = None
+    for tick in _drive(stack, ladder, 10 * (PLAN_HISTORY + 2)):
+        if tick.replanned and first is None:
+            first = tick.plan_stamp
+    assert first is not None
+    with pytest.raises(StaleCandidates, match=f"the last {PLAN_HISTORY} plans"):
+        stack.override(index=0, plan_stamp=first)
+    stack.override(index=0, plan_stamp=stack.plan_stamp)
+    stack.set_goal(ladder.sim.goal, check=False)
+    assert stack.plan_stamp is None
+    with pytest.raises(StaleCandidates, match="there are no candidates"):
+        stack.candidates_at(seen.plan_stamp)
 
 
 def test_goals_outside_the_map_or_in_obstacles_are_refused(ladder):

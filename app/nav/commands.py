@@ -70,6 +70,9 @@ class Override(Command):
     path: list[list[float]] | None = None
     hold: float | None = None
     """[s] of simulated time; None = until released"""
+    plan_stamp: float | None = None
+    """the stamp of the candidate set ``index`` refers to (the snapshot's ``plan_stamp``);
+    None = the current set"""
 
 
 @dataclass

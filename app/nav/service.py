@@ -43,7 +43,7 @@ from app.storage.records import (
     round_points,
 )
 from navcore import pipeline_types as st
-from navcore.errors import GoalOccupied, GoalOutOfBounds
+from navcore.errors import GoalOccupied, GoalOutOfBounds, StaleCandidates
 from navcore.metrics.episode import header_to_dict
 from navcore.pipeline_types import TickResult
 from navcore.types import SensorFrame, VelocityCommand
@@ -413,6 +413,10 @@ class NavService:
     def _record_selection(self, sel: Any, result: TickResult) -> None:
         request = self._requests.pop(float(sel.stamp), None)
         candidates = request.candidates if request is not None else result.candidates
+        if request is None and getattr(sel, "plan_stamp", None) is not None:
+            # an operator's choice on the set they saw: store that set with it
+            with contextlib.suppress(StaleCandidates):
+                candidates = self.stack.candidates_at(sel.plan_stamp)
         image = request.image if request is not None else None
         self.records.put(
             SelectionRecord(
@@ -537,15 +541,26 @@ class NavService:
                 index=cmd.index,
                 path=None if cmd.path is None else np.asarray(cmd.path, dtype=np.float64),
                 hold=cmd.hold,
+                plan_stamp=cmd.plan_stamp,
             )
+        except StaleCandidates as exc:
+            raise c.Conflict(str(exc)) from None
         except (IndexError, ValueError) as exc:
             raise c.InvalidCommand(str(exc)) from None
-        self._event("override", cmd.who, index=cmd.index, path=cmd.path, hold=cmd.hold)
+        self._event(
+            "override",
+            cmd.who,
+            index=cmd.index,
+            path=cmd.path,
+            hold=cmd.hold,
+            plan_stamp=cmd.plan_stamp,
+        )
         return {
             "index": int(sel.index),
             "label": int(sel.index) + 1,
             "source": sel.source,
             "hold": cmd.hold,
+            "plan_stamp": sel.plan_stamp,
             "path": round_points(sel.path),
         }
 

@@ -93,6 +93,7 @@ def _selection(result: TickResult) -> dict[str, Any] | None:
         "descriptions": list(sel.descriptions),
         "latency": _f(sel.latency),
         "stamp": _f(sel.stamp),
+        "plan_stamp": None if getattr(sel, "plan_stamp", None) is None else _f(sel.plan_stamp),
         "fallback_reason": getattr(sel, "fallback_reason", ""),
     }
 
@@ -140,6 +141,7 @@ def build_snapshot(
             }
             for c in result.candidates
         ],
+        "plan_stamp": None if result.plan_stamp is None else _f(result.plan_stamp),
         "reference": None if result.reference is None else _points(result.reference),
         "followed": None if result.followed is None else int(result.followed.index),
         "followed_path": None if result.followed is None else _points(result.followed.points),

@@ -54,7 +54,7 @@ class ClientControls:
                 for k in range(MAX_PATH_BUTTONS)
             ]
             for k, button in enumerate(self.path_buttons):
-                button.on_click(lambda _e, k=k: self.send(c.Override(index=k, who=WHO), "path"))
+                button.on_click(lambda _e, k=k: self._follow(k))
             self.release = gui.add_button("Release override", disabled=not self.allowed)
             self.release.on_click(lambda _e: self.send(c.Release(who=WHO), "release"))
             self.pause = gui.add_button("Pause", disabled=not self.allowed)
@@ -65,6 +65,8 @@ class ClientControls:
             self.estop.on_click(lambda _e: self.send(c.EStop(who=WHO), "e-stop"))
         self.message = gui.add_markdown(self._default_message(), order=5)
         self._candidates = -1
+        self.plan_stamp: float | None = None
+        """the plan stamp of the candidates drawn: a path button means that set's path"""
         self.closed = False
         """set when the browser left: its handles take no more updates"""
 
@@ -83,13 +85,18 @@ class ClientControls:
             button.disabled = not self.allowed
         self.say("Signed in." if self.allowed else "**Refused**: invalid operator token.")
 
-    def show_candidates(self, count: int) -> None:
-        """Show one path button per candidate (called by the view when the count changes)."""
+    def show_candidates(self, count: int, plan_stamp: float | None = None) -> None:
+        """Show one path button per candidate of the set planned at ``plan_stamp`` (called
+        by the view on every update)."""
+        self.plan_stamp = plan_stamp
         if count == self._candidates or self.closed:
             return
         self._candidates = count
         for k, button in enumerate(self.path_buttons):
             button.visible = k < count
+
+    def _follow(self, k: int) -> Any:
+        return self.send(c.Override(index=k, plan_stamp=self.plan_stamp, who=WHO), "path")
 
     def say(self, text: str) -> None:
         if not self.closed:

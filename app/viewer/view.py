@@ -174,7 +174,9 @@ class ViserView:
         )
         latest = self._latest
         if latest is not None:
-            controls.show_candidates(len(latest.data.get("candidates") or ()))
+            controls.show_candidates(
+                len(latest.data.get("candidates") or ()), latest.data.get("plan_stamp")
+            )
         with self._controls_lock:
             self.controls[client.client_id] = controls
         self._wake.set()
@@ -259,7 +261,7 @@ class ViserView:
         with self._controls_lock:
             controls = list(self.controls.values())
         for ctl in controls:
-            ctl.show_candidates(count)
+            ctl.show_candidates(count, data.get("plan_stamp"))
         self.updates += 1
 
     # ------------------------------------------------------------------ drawing

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
 import pytest
 from starlette.testclient import TestClient
 
@@ -158,6 +159,42 @@ def test_override_by_index_and_by_path_then_release(client: TestClient) -> None:
     r = client.post("/api/selections/release", headers=AUTH)
     assert r.json() == {"released": True}
     wait_for(lambda: client.get("/api/state").json()["override"] is False)
+
+
+def test_an_override_with_a_plan_stamp_means_the_set_the_operator_saw(
+    client: TestClient,
+) -> None:
+    x, y = free_point(service_of(client))
+    client.post("/api/goals", json={"x": x, "y": y}, headers=AUTH)
+    seen = wait_for(lambda: (s := client.get("/api/state").json())["plan_stamp"] is not None and s)
+    wait_for(lambda: client.get("/api/state").json()["plan_stamp"] != seen["plan_stamp"])
+    index = len(seen["candidates"]) - 1
+    body = {"index": index, "plan_stamp": seen["plan_stamp"]}
+    r = client.post("/api/selections/override", json=body, headers=AUTH)
+    assert r.status_code == 200, r.text
+    out = r.json()
+    assert out["index"] == index and out["plan_stamp"] == pytest.approx(seen["plan_stamp"])
+    # the path is the one that set showed (the state's copy is decimated and rounded)
+    shown = np.asarray(seen["candidates"][index]["points"])
+    chosen = np.asarray(out["path"])
+    assert np.allclose(chosen[0], shown[0], atol=2e-3)
+    assert np.allclose(chosen[-1], shown[-1], atol=2e-3)
+    state = wait_for(lambda: (s := client.get("/api/state").json())["override"] and s)
+    assert state["selection"]["plan_stamp"] == pytest.approx(seen["plan_stamp"])
+    # a set that was never planned (or is no longer kept) is a conflict, with the reason
+    r = client.post(
+        "/api/selections/override",
+        json={"index": 0, "plan_stamp": seen["plan_stamp"] - 0.05},
+        headers=AUTH,
+    )
+    assert r.status_code == 409 and "choose from the current candidates" in r.json()["detail"]
+    r = client.post(
+        "/api/selections/override",
+        json={"path": [[0.0, 0.0], [x, y]], "plan_stamp": seen["plan_stamp"]},
+        headers=AUTH,
+    )
+    assert r.status_code == 422 and "goes with a candidate index" in r.json()["detail"]
+    client.post("/api/selections/release", headers=AUTH)
 
 
 def test_unknown_ids_are_404(client: TestClient) -> None:

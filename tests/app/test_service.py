@@ -11,7 +11,13 @@ import pytest
 
 from app.nav import commands as c
 from app.nav.service import NavService, ServiceOptions
-from app.storage.records import EventRecord, SampleRecord, SelectionRecord, TrialUpdate
+from app.storage.records import (
+    EventRecord,
+    SampleRecord,
+    SelectionRecord,
+    TrialUpdate,
+    round_points,
+)
 from navcore.types import VelocityCommand
 from tests.app.conftest import free_point, wait_for
 
@@ -197,6 +203,22 @@ def test_bad_commands_are_refused_with_reasons(service: NavService) -> None:
     assert out["label"] == last + 1 and out["source"] == "operator"
     with pytest.raises(c.InvalidCommand, match="two finite points"):
         run(service, c.Override(path=[[0.0, 0.0]]))
+
+
+def test_an_override_on_an_older_set_is_stored_with_that_set(
+    service: NavService, records: ListSink
+) -> None:
+    run(service, c.SetGoal(*goal_ahead(service)))
+    seen = wait_for(lambda: service.stack.plan_stamp)
+    kept = service.stack.candidates
+    wait_for(lambda: service.stack.plan_stamp != seen)  # replanned since
+    out = run(service, c.Override(index=0, plan_stamp=seen, who="ana"))
+    assert out["plan_stamp"] == seen and out["label"] == 1
+    stored = wait_for(lambda: [r for r in records.of(SelectionRecord) if r.source == "operator"])
+    assert stored[-1].chosen == 0 and stored[-1].stamp != seen
+    assert stored[-1].candidates == [round_points(cand.points) for cand in kept]
+    event = [e for e in records.of(EventRecord) if e.kind == "override"][-1]
+    assert event.payload["plan_stamp"] == seen and event.who == "ana"
 
 
 def test_operator_events_are_recorded(service: NavService, records: ListSink) -> None:

@@ -461,6 +461,8 @@ def test_path_buttons_override_and_the_safety_buttons_reach_the_service(running:
         wait_said(browser, message, lambda t: t == f"Following path {n} (operator override).")
         override = spy.sent(c.Override)[-1]
         assert override.index == n - 1 and override.path is None
+        # the button names the set drawn (the paused one)
+        assert override.plan_stamp == pytest.approx(running.state()["plan_stamp"], abs=1e-3)
         wait_for(lambda: running.state()["override"] is True)
         browser.click_button("Release override")
         wait_for(lambda: running.state()["override"] is False)

@@ -40,7 +40,11 @@ def click_world(page: Page, x: float, y: float) -> None:
 def message(page: Page, text: str, kind: str = "") -> Any:
     """The message in the page's message area that contains ``text`` (waits for it)."""
     loc = page.locator(f"#messages .msg{'.' + kind if kind else ''}", has_text=text).first
-    loc.wait_for()
+    try:
+        loc.wait_for()
+    except Exception as exc:  # say what the page did show instead
+        shown = page.locator("#messages .msg").all_inner_texts()
+        raise AssertionError(f"no {kind or 'any'} message {text!r}; shown: {shown}") from exc
     return loc
 
 
@@ -190,16 +194,33 @@ def test_an_override_changes_the_followed_path(
     )
     followed = page.evaluate("() => window.etiquette.latest().followed")
     target = 1 if followed == 0 else 0
-    page.locator(f"#overrides button[data-index='{target}']").click()
+    # The click names the candidate set on screen (its plan stamp): "path 2" is the path 2
+    # the operator saw, even when the robot has replanned before the click arrives.
+    with page.expect_response("**/api/selections/override") as answered:
+        page.locator(f"#overrides button[data-index='{target}']").click()
+    body = answered.value.request.post_data_json
+    assert body["index"] == target and isinstance(body["plan_stamp"], float)
+    assert answered.value.status == 200
+    chosen = answered.value.json()
+    assert chosen["plan_stamp"] == pytest.approx(body["plan_stamp"], abs=1e-3)
     message(page, f"following path {target + 1}", "ok")
     state = wait_for(
-        lambda: (s := ready.state())["selection"]["source"] == "operator" and s, timeout=10
+        lambda: (
+            (s := ready.state())["selection"]["source"] == "operator"
+            and s["followed"] is not None
+            and s
+        ),
+        timeout=10,
     )
     assert state["override"] is True
     assert state["selection"]["index"] == target
-    wait_for(lambda: ready.state()["followed"] == target, timeout=20)
-    page.locator(f"#overrides button.followed[data-index='{target}']").wait_for()
-    assert "operator" in page.locator("#rationale").inner_text()
+    assert state["selection"]["plan_stamp"] == pytest.approx(body["plan_stamp"], abs=1e-3)
+    # the chosen path is the reference; the robot follows the current candidate nearest it
+    ref, path = state["reference"], chosen["path"]
+    assert ref[0] == pytest.approx(path[0], abs=2e-3)
+    assert ref[-1] == pytest.approx(path[-1], abs=2e-3)
+    page.locator("#overrides button.followed").wait_for()
+    page.locator("#rationale", has_text="operator").wait_for()
     shots(page, "05-override")
     page.click("#release")
     message(page, "given back to the selector", "ok")

@@ -138,7 +138,7 @@ function draw() {
 
 // ------------------------------------------------------------------ panels
 
-let overrideKey = "";
+let shownPlan = null; // plan stamp of the candidates on screen
 let rationaleKey = "";
 
 function updatePanels(s) {
@@ -192,32 +192,34 @@ function updatePanels(s) {
     }
   }
 
-  // one override button per candidate
-  const labels = (s.candidates || []).map((c) => c.index).join(",");
+  // One override button per candidate. The buttons stay in place across replans (only the
+  // count changes them), so a click is never lost to a re-render; a click names the
+  // candidate set on screen (its plan stamp), so "path 2" means the path 2 the operator
+  // saw even if the robot replanned before the click reached the server.
   const box = $("overrides");
-  if (labels !== overrideKey) {
-    overrideKey = labels;
-    box.replaceChildren();
-    for (const c of s.candidates || []) {
-      const b = writing(
-        el("button", {
-          type: "button",
-          class: "override",
-          "data-index": String(c.index),
-          title: `follow path ${c.label} (${fmt(c.length, 1)} m)`,
-          text: `Path ${c.label}`,
-          onclick: () => override(c.index, c.label),
-        }),
-      );
-      box.append(b);
+  const cands = s.candidates || [];
+  shownPlan = s.plan_stamp ?? null;
+  const buttons = [...box.querySelectorAll("button.override")];
+  for (let k = buttons.length; k < cands.length; k++) {
+    const b = writing(el("button", { type: "button", class: "override", onclick: () => override(b) }));
+    box.append(b);
+    buttons.push(b);
+  }
+  for (const b of buttons.splice(cands.length)) b.remove();
+  cands.forEach((c, k) => {
+    const b = buttons[k];
+    const index = String(c.index);
+    if (b.dataset.index !== index) {
+      b.dataset.index = index;
+      b.textContent = `Path ${c.label}`;
     }
-    if (!s.candidates || !s.candidates.length) box.append(el("span", { class: "muted", text: "no candidates" }));
-  }
-  for (const b of box.querySelectorAll("button.override")) {
-    const i = Number(b.dataset.index);
-    b.classList.toggle("chosen", sel != null && sel.index === i);
-    b.classList.toggle("followed", s.followed === i);
-  }
+    b.title = `follow path ${c.label} (${fmt(c.length, 1)} m)`;
+    b.classList.toggle("chosen", sel != null && sel.index === c.index);
+    b.classList.toggle("followed", s.followed === c.index);
+  });
+  const none = box.querySelector(".none");
+  if (!cands.length && !none) box.append(el("span", { class: "muted none", text: "no candidates" }));
+  else if (cands.length && none) none.remove();
   $("release").classList.toggle("active", Boolean(s.override));
 
   // trial and metrics
@@ -284,11 +286,14 @@ $("map").addEventListener("click", async (event) => {
   queueDraw();
 });
 
-async function override(index, label) {
+async function override(button) {
+  const index = Number(button.dataset.index);
+  const label = index + 1;
+  const body = shownPlan === null ? { index } : { index, plan_stamp: shownPlan };
   await act(
     `override to path ${label}`,
-    () => api("/api/selections/override", { method: "POST", body: { index }, what: `override to path ${label}` }),
-    `following path ${label} (operator)`,
+    () => api("/api/selections/override", { method: "POST", body, what: `override to path ${label}` }),
+    (r) => `following path ${r.label} (operator)`,
   );
 }
 

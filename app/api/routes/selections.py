@@ -36,6 +36,10 @@ class OverrideCreate(SQLModel):
     """an operator's own path [[x, y], ...] in the map frame [m]"""
     hold: float | None = Field(default=None, gt=0.0, le=86_400.0)
     """keep the choice this long [s]; unset = until released"""
+    plan_stamp: float | None = Field(default=None, ge=-1e12, le=1e12)
+    """with ``index``: the ``plan_stamp`` of the state the choice was made on, so that the
+    index means that candidate set even if the robot has replanned since (409 when that set
+    is no longer kept); unset = the current set"""
 
 
 class OverridePublic(SQLModel):
@@ -43,6 +47,8 @@ class OverridePublic(SQLModel):
     label: int
     source: str
     hold: float | None = None
+    plan_stamp: float | None = None
+    """the candidate set the index refers to"""
     path: list[list[float]]
 
 
@@ -55,7 +61,9 @@ class ReleasePublic(SQLModel):
     "/override",
     response_model=OverridePublic,
     responses={
-        409: {"description": "no candidates to choose from"},
+        409: {
+            "description": "no candidates to choose from, or plan_stamp names a set no longer kept"
+        },
         422: {"description": "neither or both of index and path; no such candidate"},
     },
 )
@@ -63,7 +71,13 @@ async def create_override(
     body: OverrideCreate, service: ServiceDep, operator: OperatorDep, settings: SettingsDep
 ) -> Any:
     """Choose the path: a candidate index or a path, for a hold time or until released."""
-    cmd = Override(index=body.index, path=body.path, hold=body.hold, who=operator.name)
+    cmd = Override(
+        index=body.index,
+        path=body.path,
+        hold=body.hold,
+        plan_stamp=body.plan_stamp,
+        who=operator.name,
+    )
     return await run_command(service, cmd, settings.COMMAND_TIMEOUT)
 
 
