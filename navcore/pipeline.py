@@ -198,6 +198,8 @@ class NavStack:
         self.plan_stamp: float | None = None
         """planning stamp of ``candidates`` [s]; None without candidates"""
         self._plans: deque[tuple[float, tuple[Candidate, ...]]] = deque(maxlen=PLAN_HISTORY)
+        self._goal_stamp = -math.inf
+        """when the goal was last set or cleared (and the kept sets dropped) [s]"""
         self.reference: FloatArray | None = None
         self.selection: SelectionT | None = None
         self.recent: list[SelectionT] = []
@@ -255,6 +257,7 @@ class NavStack:
         self.candidates = ()
         self.plan_stamp = None
         self._plans.clear()
+        self._goal_stamp = self._stamp
 
     def candidates_at(self, plan_stamp: float) -> tuple[Candidate, ...]:
         """The candidate set planned at ``plan_stamp`` [s] (one of the last PLAN_HISTORY).
@@ -266,6 +269,12 @@ class NavStack:
         for kept in reversed(self._plans):
             if abs(kept[0] - plan_stamp) <= STAMP_TOLERANCE:
                 return kept
+        if plan_stamp <= self._goal_stamp:
+            raise StaleCandidates(
+                f"the candidates planned at t={plan_stamp:.3f} s were for an earlier goal "
+                f"(the goal changed at t={self._goal_stamp:.3f} s); choose from the current "
+                "candidates"
+            )
         if not self._plans:
             raise StaleCandidates(
                 f"no candidate set planned at t={plan_stamp:.3f} s: there are no candidates"

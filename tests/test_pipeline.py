@@ -135,7 +135,7 @@ def test_an_override_names_the_candidate_set_it_was_made_on(ladder):
     with pytest.raises(ValueError, match="goes with a candidate index"):
         stack.override(path=np.array([[0.0, 0.0], [1.0, 1.0]]), plan_stamp=seen.plan_stamp)
     with pytest.raises(StaleCandidates, match="is kept"):
-        stack.override(index=0, plan_stamp=seen.plan_stamp - 0.05)
+        stack.override(index=0, plan_stamp=seen.plan_stamp + 0.05)  # between two plans
     # only the last PLAN_HISTORY sets are kept
     first = None
     for tick in _drive(stack, ladder, 10 * (PLAN_HISTORY + 2)):
@@ -147,8 +147,10 @@ def test_an_override_names_the_candidate_set_it_was_made_on(ladder):
     stack.override(index=0, plan_stamp=stack.plan_stamp)
     stack.set_goal(ladder.sim.goal, check=False)
     assert stack.plan_stamp is None
-    with pytest.raises(StaleCandidates, match="there are no candidates"):
+    with pytest.raises(StaleCandidates, match="for an earlier goal"):
         stack.candidates_at(seen.plan_stamp)
+    with pytest.raises(StaleCandidates, match="there are no candidates"):
+        stack.candidates_at(stack._stamp + 1.0)  # nothing planned for the new goal yet
 
 
 def test_goals_outside_the_map_or_in_obstacles_are_refused(ladder):

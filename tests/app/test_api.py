@@ -184,7 +184,7 @@ def test_an_override_with_a_plan_stamp_means_the_set_the_operator_saw(
     # a set that was never planned (or is no longer kept) is a conflict, with the reason
     r = client.post(
         "/api/selections/override",
-        json={"index": 0, "plan_stamp": seen["plan_stamp"] - 0.05},
+        json={"index": 0, "plan_stamp": seen["plan_stamp"] + 0.05},
         headers=AUTH,
     )
     assert r.status_code == 409 and "choose from the current candidates" in r.json()["detail"]

@@ -445,7 +445,8 @@ def test_path_buttons_override_and_the_safety_buttons_reach_the_service(running:
         browser.click_button("Pause")
         wait_said(browser, message, lambda t: t == "Paused.")
         wait_for(lambda: running.state()["paused"] is True)
-        n = len(running.state()["candidates"])
+        paused = running.state()
+        n = len(paused["candidates"])
 
         def visible(k: int) -> bool:
             return bool(browser.widget(f"Follow path {k}")[1]["visible"])
@@ -453,6 +454,13 @@ def test_path_buttons_override_and_the_safety_buttons_reach_the_service(running:
         # one button per candidate of the paused snapshot (the view may still be showing a
         # snapshot from just before the pause, with another count, for one redraw)
         wait_for(lambda: visible(n) and (n >= 6 or not visible(n + 1)))
+        # and the buttons mean the set drawn last, the paused one (a button pressed while
+        # the view still showed the previous goal's paths would be refused as stale)
+        wait_for(
+            lambda: all(
+                ctl.plan_stamp == paused["plan_stamp"] for ctl in running.view.controls.values()
+            )
+        )
         lines = [f"/candidates/{k}" for k in range(n)]
         wait_for(lambda: all(browser.node_type(name) == "LineSegmentsMessage" for name in lines))
         assert all(browser.node_type(f"{name}/label") == "LabelMessage" for name in lines)
@@ -461,8 +469,7 @@ def test_path_buttons_override_and_the_safety_buttons_reach_the_service(running:
         wait_said(browser, message, lambda t: t == f"Following path {n} (operator override).")
         override = spy.sent(c.Override)[-1]
         assert override.index == n - 1 and override.path is None
-        # the button names the set drawn (the paused one)
-        assert override.plan_stamp == pytest.approx(running.state()["plan_stamp"], abs=1e-3)
+        assert override.plan_stamp == paused["plan_stamp"]
         wait_for(lambda: running.state()["override"] is True)
         browser.click_button("Release override")
         wait_for(lambda: running.state()["override"] is False)

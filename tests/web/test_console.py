@@ -186,10 +186,15 @@ def test_an_override_changes_the_followed_path(
     make_page: Callable[..., Page], ready: Server, shots: Any
 ) -> None:
     page = live_page(make_page)
-    navigating_to(ready, far_free_goal(ready))
+    goal = far_free_goal(ready)
+    navigating_to(ready, goal)
+    # the page shows paths planned for this goal (not the previous test's, whose sets the
+    # new goal has dropped: a click on one of those would be refused as stale)
     page.wait_for_function(
-        "() => { const s = window.etiquette.latest();"
-        " return s.candidates.length >= 2 && s.followed !== null && s.selection; }",
+        "([x, y]) => { const s = window.etiquette.latest();"
+        " return s.goal && Math.hypot(s.goal[0] - x, s.goal[1] - y) < 1e-3"
+        " && s.candidates.length >= 2 && s.followed !== null && s.selection; }",
+        arg=list(goal),
         timeout=30_000,
     )
     followed = page.evaluate("() => window.etiquette.latest().followed")
