@@ -567,6 +567,7 @@ class NavStack:
                 rationale="Nobody is in view, so the shortest path is taken.",
                 stamp=stamp,
                 num_candidates=len(self.candidates),
+                plan_stamp=self.plan_stamp,
             )
             if self.selection is None or self.selection.selector != "shortest":
                 self._apply_selection(sel)
@@ -586,6 +587,7 @@ class NavStack:
         request = SelectionRequest(
             stamp=stamp,
             candidates=self.candidates,
+            plan_stamp=self.plan_stamp,
             robot=robot,
             goal=self.goal.copy() if self.goal is not None else np.zeros(2),
             people=people,

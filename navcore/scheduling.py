@@ -113,7 +113,9 @@ class SelectionScheduler:
         else:
             latency = wall_latency + self.extra_latency
         if sel is not None:
-            sel = replace(sel, latency=latency, stamp=p.request.stamp)
+            sel = replace(
+                sel, latency=latency, stamp=p.request.stamp, plan_stamp=p.request.plan_stamp
+            )
         self._ready = Answer(p.request, sel, err, p.request.stamp + latency)
         self._pending = None
 

@@ -382,3 +382,5 @@ class SelectionRequest:
     recent: tuple[Selection, ...] = ()
     truth: GroundTruth | None = None
     """simulator ground truth, only for the oracle"""
+    plan_stamp: float | None = None
+    """when ``candidates`` were planned [s] (the answer's Selection carries it)"""

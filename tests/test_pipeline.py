@@ -59,14 +59,18 @@ def test_selector_latency_is_honoured_in_simulated_time(ladder):
     stack = _stack("oracle", simulated_latency=1.5, skip_when_nobody=False, reselect_period=0.5)
     stack.set_goal(ladder.sim.goal, check=False)
     pending: float | None = None
+    pending_plan: float | None = None
     applied = []
     for tick in _drive(stack, ladder, 60):
         if tick.request is not None:
             assert pending is None, "a second request while one is in flight"
-            pending = tick.request.stamp
+            pending, pending_plan = tick.request.stamp, tick.request.plan_stamp
+            assert pending_plan == tick.plan_stamp and pending_plan is not None
         if tick.new_selection is not None:
             assert pending is not None
             assert tick.new_selection.stamp == pytest.approx(pending)
+            # the index means the set the request showed, planned then
+            assert tick.new_selection.plan_stamp == pending_plan
             delay = tick.stamp - pending
             assert 1.5 - 1e-6 <= delay < 1.5 + 0.1 + 1e-6
             assert tick.new_selection.latency == pytest.approx(1.5)

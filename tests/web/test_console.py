@@ -226,6 +226,15 @@ def test_an_override_changes_the_followed_path(
     assert ref[-1] == pytest.approx(path[-1], abs=2e-3)
     page.locator("#overrides button.followed").wait_for()
     page.locator("#rationale", has_text="operator").wait_for()
+    # once replanned, the choice's index means an older set: no button is outlined as chosen
+    page.wait_for_function(
+        "() => { const s = window.etiquette.latest(), sel = s.selection;"
+        " return sel && sel.source === 'operator'"
+        " && Math.abs(sel.plan_stamp - s.plan_stamp) > 1e-3"
+        " && document.querySelectorAll('#overrides button.override').length > 0"
+        " && !document.querySelector('#overrides button.chosen'); }",
+        timeout=15_000,
+    )
     shots(page, "05-override")
     page.click("#release")
     message(page, "given back to the selector", "ok")

@@ -95,6 +95,15 @@ async function loadMap(scenario) {
   }
 }
 
+// The chosen candidate's index in the set on screen: a choice's index means the set it was
+// made on (its plan stamp), so after a replan no candidate on screen is "the chosen one".
+function chosenIndex(s) {
+  const sel = s.selection;
+  if (!sel) return null;
+  if (sel.plan_stamp == null || s.plan_stamp == null) return sel.index;
+  return Math.abs(sel.plan_stamp - s.plan_stamp) < 1e-3 ? sel.index : null;
+}
+
 const MIN_DRAW_INTERVAL = 66; // [ms] at most ~15 redraws a second, however fast the ticks come
 let lastDraw = 0;
 
@@ -121,7 +130,7 @@ function draw() {
   if (!s) return;
   view.drawZones(s.zones);
   view.drawPredictions(s.predictions);
-  const chosen = s.selection ? s.selection.index : null;
+  const chosen = chosenIndex(s);
   view.drawCandidates(s.candidates, { chosen, followed: s.followed, reference: s.reference });
   if (s.subgoal) view.circle(s.subgoal[0], s.subgoal[1], 3, { fill: "#10a050", pixels: true });
   view.drawGoal(s.goal);
@@ -200,6 +209,7 @@ function updatePanels(s) {
   const cands = s.candidates || [];
   shownPlan = s.plan_stamp ?? null;
   const buttons = [...box.querySelectorAll("button.override")];
+  const chosen = chosenIndex(s);
   for (let k = buttons.length; k < cands.length; k++) {
     const b = writing(el("button", { type: "button", class: "override", onclick: () => override(b) }));
     box.append(b);
@@ -214,7 +224,7 @@ function updatePanels(s) {
       b.textContent = `Path ${c.label}`;
     }
     b.title = `follow path ${c.label} (${fmt(c.length, 1)} m)`;
-    b.classList.toggle("chosen", sel != null && sel.index === c.index);
+    b.classList.toggle("chosen", chosen === c.index);
     b.classList.toggle("followed", s.followed === c.index);
   });
   const none = box.querySelector(".none");
