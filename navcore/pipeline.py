@@ -64,7 +64,7 @@ OBSTACLE_RADIUS = 3.0
 it says how far it looks (``obstacle_range``; the ORCA controller: 1.52 m by default)"""
 
 PLAN_HISTORY = 16
-"""candidate sets kept for choices made on an older set (16 plans: 16 s at 1 Hz)"""
+"""candidate sets kept for choices made on an older set (8 s at the default 2 Hz)"""
 
 STAMP_TOLERANCE = 1e-3
 """[s] a plan stamp matches a kept set within this (clients see stamps rounded to 1 ms)"""
