@@ -46,7 +46,7 @@ from navcore import pipeline_types as st
 from navcore.errors import GoalOccupied, GoalOutOfBounds, StaleCandidates
 from navcore.metrics.episode import header_to_dict
 from navcore.pipeline_types import TickResult
-from navcore.types import SensorFrame, VelocityCommand
+from navcore.types import Selection, SensorFrame, VelocityCommand
 
 log = logging.getLogger(__name__)
 
@@ -410,11 +410,12 @@ class NavService:
             success = bool(trial.latest.get("success"))
             self._finish_trial("completed", "goal reached" if success else "time limit reached")
 
-    def _record_selection(self, sel: Any, result: TickResult) -> None:
+    def _record_selection(self, sel: Selection, result: TickResult) -> None:
         request = self._requests.pop(float(sel.stamp), None)
         candidates = request.candidates if request is not None else result.candidates
-        if request is None and getattr(sel, "plan_stamp", None) is not None:
-            # an operator's choice on the set they saw: store that set with it
+        if request is None and sel.plan_stamp is not None:
+            # a choice made without a request (an operator's, the built-in shortest's):
+            # store the set it was made on
             with contextlib.suppress(StaleCandidates):
                 candidates = self.stack.candidates_at(sel.plan_stamp)
         image = request.image if request is not None else None

@@ -93,7 +93,7 @@ def _selection(result: TickResult) -> dict[str, Any] | None:
         "descriptions": list(sel.descriptions),
         "latency": _f(sel.latency),
         "stamp": _f(sel.stamp),
-        "plan_stamp": None if getattr(sel, "plan_stamp", None) is None else _f(sel.plan_stamp),
+        "plan_stamp": None if sel.plan_stamp is None else _f(sel.plan_stamp),
         "fallback_reason": getattr(sel, "fallback_reason", ""),
     }
 
